@@ -1,0 +1,2 @@
+//! pta_walker: walking trajectories for small bipeds, after Cuevas et al., "Polynomial
+//! Trajectory Algorithm for a Biped Robot".
