@@ -1,2 +1,23 @@
-//! pta_walker: walking trajectories for small bipeds, after Cuevas et al., "Polynomial
-//! Trajectory Algorithm for a Biped Robot".
+//! pta_walker: walking trajectories for small bipeds after Cuevas, Zaldivar, Perez-Cisneros and
+//! Ramirez, "Polynomial Trajectory Algorithm for a Biped Robot".
+//!
+//! The walking core is pure and deterministic: time and inputs are arguments.
+//! * [`gait`]: Hermite segments, the PTA phases, the step sequence (math only).
+//! * [`robot`]: the model built from the URDF, forward kinematics, closed-form leg IK.
+//! * [`zmp`]: model ZMP, centre of pressure, support polygon, stability margin.
+//! * [`walker`]: the per-tick controller: state machine, sensor feedback, setpoint window.
+//! * [`params`]: the node's parameters, typed and validated.
+//! * [`offline`]: an open-loop walk sampled tick by tick (the `plan` command).
+
+pub mod frames;
+pub mod gait;
+pub mod offline;
+pub mod params;
+pub mod robot;
+pub mod walker;
+pub mod zmp;
+
+pub use frames::{Side, Support};
+pub use params::{ParamError, ParamValue, Params};
+pub use robot::{ModelError, RobotModel};
+pub use walker::Walker;

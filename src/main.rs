@@ -1,1 +1,95 @@
-fn main() {}
+//! pta_walker: the ROS 2 node (default) and its offline tools.
+
+use clap::{Parser, Subcommand};
+use pta_walker::offline;
+use pta_walker::{Params, RobotModel};
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::Arc;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "pta_walker",
+    version,
+    about = "PTA walking-trajectory node for small bipeds"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Plan an open-loop walk offline and write one CSV row per control tick.
+    Plan {
+        /// URDF of the robot (default: the bundled Dany Walker).
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// ROS 2 parameter file (default: the bundled params/dany_walker.yaml).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        /// Number of steps.
+        #[arg(long, default_value_t = 10)]
+        steps: u32,
+        /// Rows per second (the control rate).
+        #[arg(long, default_value_t = 200.0)]
+        rate: f64,
+        /// Output CSV file.
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Plan {
+            urdf,
+            params,
+            steps,
+            rate,
+            out,
+        }) => match plan(urdf, params, steps, rate, &out) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("pta_walker plan: {e}");
+                ExitCode::from(2)
+            }
+        },
+        None => {
+            eprintln!("pta_walker: the ROS 2 node is not built in yet; use `pta_walker plan`");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn plan(
+    urdf: Option<PathBuf>,
+    params_file: Option<PathBuf>,
+    steps: u32,
+    rate: f64,
+    out: &PathBuf,
+) -> Result<(), String> {
+    let mut params = match &params_file {
+        Some(f) => Params::load_file(f, &[]).map_err(|e| e.to_string())?,
+        None => Params::bundled().map_err(|e| e.to_string())?,
+    };
+    if let Some(u) = &urdf {
+        params.robot.urdf_path = u.display().to_string();
+    }
+    let model = Arc::new(RobotModel::from_params(&params).map_err(|e| e.to_string())?);
+    let (rows, summary) = offline::plan_walk(model.clone(), params, steps, rate)
+        .map_err(|e| format!("parameter {e}"))?;
+    let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    let io = |e: std::io::Error| format!("{}: {e}", out.display());
+    writeln!(w, "{}", offline::csv_header(&model)).map_err(io)?;
+    for r in &rows {
+        writeln!(w, "{}", offline::csv_line(r)).map_err(io)?;
+    }
+    w.flush().map_err(io)?;
+    let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
+    println!("{json}");
+    Ok(())
+}

@@ -1,0 +1,63 @@
+# pta_walker parameters for Dany Walker (paper Table 1; urdf/dany_walker.urdf).
+# ROS 2 parameter-file form: use with `--ros-args --params-file params/dany_walker.yaml`.
+# Every key is checked at start-up (type, range, cross-checks, and a whole step planned on the
+# robot model within its joint limits); a bad value stops start-up naming this file and the key.
+# Units: SI (m, s, N, Hz), angles in radians.
+pta_walker:
+  ros__parameters:
+    # Which URDF elements the walker drives. Read-only while running.
+    robot:
+      urdf_path: ""                 # empty: the bundled urdf/dany_walker.urdf
+      base_link: base_link
+      left_leg_joints: [l_hip_roll, l_hip_pitch, l_knee, l_ankle_pitch, l_ankle_roll]
+      right_leg_joints: [r_hip_roll, r_hip_pitch, r_knee, r_ankle_pitch, r_ankle_roll]
+      left_sole_frame: l_sole
+      right_sole_frame: r_sole
+    # Three force sensors per sole; FootPressure.forces come in this order.
+    sensors:
+      left_frames: [l_fsr_toe_left, l_fsr_toe_right, l_fsr_heel]
+      right_frames: [r_fsr_toe_left, r_fsr_toe_right, r_fsr_heel]
+      timeout: 0.1                  # s without data -> open loop
+      min_force: 0.05               # N, lighter sensors are left out of the CoP
+    control:
+      rate_hz: 200.0                # control ticks per second (10 .. 1000)
+      window_points: 20             # JointTrajectory points per tick, 1/rate_hz apart
+    # The PTA gait (paper section 4). Ts = 2 s and Ls = 10 cm are the paper's flat-ground walk.
+    gait:
+      single_support_duration: 2.0  # Ts [s]
+      double_support_duration: 1.0  # Td [s], step period T = Ts + Td
+      start_duration: 1.0           # first weight shift from a stand [s]
+      step_length: 0.10             # Ls [m] (used without cmd_vel, and by `plan`)
+      lateral_step: 0.0             # [m], positive to the left
+      swing_height: 0.03            # z_fm above the higher of lift-off and landing [m]
+      tv_ratio: 0.5                 # Tv/Ts, T1 = Tm = Tv (paper 4.6: close to Ts/2)
+      hip_velocity_x: 0.015         # v_xhs = v_xhe [m/s]
+      hip_travel_ratio: 0.3         # share of Ls the hip travels in single support
+      hip_acceleration_x: 0.0       # a0 [m/s^2]
+      hip_velocity_y: 0.02          # v_yhs, outward [m/s]
+      hip_height: 0.20              # base_link above the stance sole [m]
+      lateral_shift_max: 0.12       # planner bound: hip shift towards the stance foot [m]
+      lateral_sway_max: 0.02        # planner bound: y_he - y_hs [m]
+      first_support: left           # stance side of the first step
+      knee_bend_min: 0.3            # rad: planned steps keep the knees at least this bent
+    # Touchdown from the swing sole's force, and terrain adaptation.
+    contact:
+      touchdown_force: 4.0          # N (about 20 % of the robot's weight)
+      release_force: 1.5            # N, hysteresis
+      min_swing_fraction: 0.6       # accept touchdown after 0.6 Ts
+      late_descent_speed: 0.01      # m/s, searching for lower ground
+      late_descent_max: 0.03        # m below the planned landing height
+      settle_time: 0.05             # s to bring an early-landed foot to rest
+    # Measured-ZMP feedback onto the hip.
+    feedback:
+      enabled: true
+      zmp_gain: 0.3                 # hip shift per metre of ZMP error
+      max_hip_shift: 0.01           # m
+      settle_time: 0.3              # s
+    # What cmd_vel may ask for (linear.x * T = step length, linear.y * T = lateral step).
+    command:
+      max_step_length: 0.10         # m
+      max_lateral_step: 0.015       # m (wider lateral steps cannot keep the ZMP inside)
+      walk_on_start: false          # true: walk with gait.step_length without cmd_vel
+      steps: 0                      # with walk_on_start: stop after this many steps (0: never)
+    record_path: ""                 # rosbag2 MCAP recording of all topics; empty: off

@@ -1,0 +1,189 @@
+//! Coordinate frames in the types.
+//!
+//! Positions that cross module boundaries carry their frame: a `Point3<Odom>` cannot be added to
+//! a `Point3<Sole>` by accident. Inside the kinematics the raw nalgebra vectors are used.
+//!
+//! Frames (REP 103: x forward, y left, z up, metres):
+//! * [`Odom`]: fixed at the start pose, on the ground.
+//! * [`Base`]: the robot's `base_link` (pelvis), kept upright and without yaw by the walker.
+//! * [`Sole`]: a sole frame (`l_sole` / `r_sole`): the middle of the sole, on its ground plane.
+
+use nalgebra::Vector3;
+use std::fmt;
+use std::marker::PhantomData;
+use std::ops::{Add, Sub};
+
+/// The world frame: fixed at the start pose, on the ground.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Odom;
+/// The robot's `base_link` frame (pelvis).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Base;
+/// A sole frame: middle of the sole, on its ground plane.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Sole;
+
+/// A point in frame `F`.
+pub struct Point3<F> {
+    pub coords: Vector3<f64>,
+    frame: PhantomData<F>,
+}
+
+/// A free vector (difference of points, velocity, acceleration) in frame `F`.
+pub struct Vector<F> {
+    pub coords: Vector3<f64>,
+    frame: PhantomData<F>,
+}
+
+macro_rules! framed_common {
+    ($t:ident) => {
+        impl<F> $t<F> {
+            pub const fn new(x: f64, y: f64, z: f64) -> Self {
+                Self {
+                    coords: Vector3::new(x, y, z),
+                    frame: PhantomData,
+                }
+            }
+            pub const fn from_coords(coords: Vector3<f64>) -> Self {
+                Self {
+                    coords,
+                    frame: PhantomData,
+                }
+            }
+            pub fn x(&self) -> f64 {
+                self.coords.x
+            }
+            pub fn y(&self) -> f64 {
+                self.coords.y
+            }
+            pub fn z(&self) -> f64 {
+                self.coords.z
+            }
+        }
+        impl<F> Clone for $t<F> {
+            fn clone(&self) -> Self {
+                *self
+            }
+        }
+        impl<F> Copy for $t<F> {}
+        impl<F> PartialEq for $t<F> {
+            fn eq(&self, other: &Self) -> bool {
+                self.coords == other.coords
+            }
+        }
+        impl<F> Default for $t<F> {
+            fn default() -> Self {
+                Self::from_coords(Vector3::zeros())
+            }
+        }
+        impl<F> fmt::Debug for $t<F> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(
+                    f,
+                    "{}<{}>({:.6}, {:.6}, {:.6})",
+                    stringify!($t),
+                    std::any::type_name::<F>()
+                        .rsplit("::")
+                        .next()
+                        .unwrap_or("?"),
+                    self.coords.x,
+                    self.coords.y,
+                    self.coords.z
+                )
+            }
+        }
+    };
+}
+framed_common!(Point3);
+framed_common!(Vector);
+
+impl<F> Sub for Point3<F> {
+    type Output = Vector<F>;
+    fn sub(self, rhs: Self) -> Vector<F> {
+        Vector::from_coords(self.coords - rhs.coords)
+    }
+}
+impl<F> Add<Vector<F>> for Point3<F> {
+    type Output = Point3<F>;
+    fn add(self, rhs: Vector<F>) -> Point3<F> {
+        Point3::from_coords(self.coords + rhs.coords)
+    }
+}
+impl<F> Sub<Vector<F>> for Point3<F> {
+    type Output = Point3<F>;
+    fn sub(self, rhs: Vector<F>) -> Point3<F> {
+        Point3::from_coords(self.coords - rhs.coords)
+    }
+}
+impl<F> Add for Vector<F> {
+    type Output = Vector<F>;
+    fn add(self, rhs: Self) -> Vector<F> {
+        Vector::from_coords(self.coords + rhs.coords)
+    }
+}
+impl<F> Sub for Vector<F> {
+    type Output = Vector<F>;
+    fn sub(self, rhs: Self) -> Vector<F> {
+        Vector::from_coords(self.coords - rhs.coords)
+    }
+}
+
+/// A leg / foot side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+impl Side {
+    pub const BOTH: [Side; 2] = [Side::Left, Side::Right];
+
+    pub fn other(self) -> Side {
+        match self {
+            Side::Left => Side::Right,
+            Side::Right => Side::Left,
+        }
+    }
+    /// +1 for left (towards +y), -1 for right.
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left => 1.0,
+            Side::Right => -1.0,
+        }
+    }
+    /// 0 for left, 1 for right: index into `[T; 2]` pairs.
+    pub fn index(self) -> usize {
+        match self {
+            Side::Left => 0,
+            Side::Right => 1,
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+        }
+    }
+}
+
+impl fmt::Display for Side {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Which feet carry the robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Support {
+    Both,
+    Single(Side),
+}
+
+impl Support {
+    pub fn name(self) -> &'static str {
+        match self {
+            Support::Both => "both",
+            Support::Single(s) => s.name(),
+        }
+    }
+}

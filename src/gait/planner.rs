@@ -1,0 +1,276 @@
+//! The step sequence: where the swing foot lands, and how one step (a double support, or the
+//! first weight shift, followed by a single support) is assembled from Hermite segments and the
+//! PTA of [`super::pta`]. What the paper leaves open is decided here:
+//!
+//! * Double support of duration Td between single supports: both feet still, the hip moves by
+//!   Hermite segments from the single-support end state (x_he, v_xhe, ...) to the next start
+//!   state (x_hs, v_xhs, y_hs, v_yhs, ...), so every coordinate is C1 across both boundaries.
+//!   The lateral weight shift happens here: the robot walks far slower than its pendulum time
+//!   constant, so the CoM must already be over the stance foot when single support begins.
+//! * Start from a stand: the same weight shift, from rest. Stop: a double support that ends at
+//!   rest with the hip over the middle of the feet.
+//! * Footsteps: the swing foot lands `length` ahead of the stance foot, at the nominal lateral
+//!   separation; a lateral step moves the leading foot out by twice the lateral step and the
+//!   other foot closes, so the feet never come closer than the nominal separation.
+//! * Hip x in single support travels a share (`hip_travel_ratio`) of the step around a centre
+//!   offset from the stance foot, with v_x = min(v_xhs, |length| / T) along the walking
+//!   direction at both single-support boundaries; the centre offset, the
+//!   intermediate point x_h1, the lateral shift and the sway are the free choices
+//!   ([`StepDesign`]) the ZMP optimiser makes.
+
+use super::hermite::Cubic;
+use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
+use super::trajectory::{Axis, Motion, Phase, PhaseKind, Traj3};
+use crate::frames::{Odom, Point3, Side, Support};
+use crate::params::GaitParams;
+
+/// What one step should do, already clamped to the allowed range.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepCommand {
+    /// Forward distance of the landing foot from the stance foot [m] (negative: backwards).
+    pub length: f64,
+    /// Lateral displacement per step [m], positive to the left.
+    pub lateral: f64,
+}
+
+impl StepCommand {
+    pub fn is_zero(&self) -> bool {
+        self.length == 0.0 && self.lateral == 0.0
+    }
+}
+
+/// The free choices of one step, made by the ZMP optimiser.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepDesign {
+    /// Centre of the hip's single-support x travel, relative to the stance foot [m].
+    pub hip_offset_x: f64,
+    /// Where x_h1 lies between x_hs (0) and x_he (1).
+    pub x_h1_ratio: f64,
+    /// Hip y at single-support start, from the centre line towards the stance foot [m].
+    pub lateral_shift: f64,
+    /// y_he - y_hs, outwards [m].
+    pub lateral_sway: f64,
+}
+
+/// Bounds of the free choices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DesignBounds {
+    pub hip_offset_x: (f64, f64),
+    pub x_h1_ratio: (f64, f64),
+    pub lateral_shift: (f64, f64),
+    pub lateral_sway: (f64, f64),
+}
+
+impl DesignBounds {
+    pub fn new(gait: &GaitParams, sole_half_length: f64) -> DesignBounds {
+        DesignBounds {
+            hip_offset_x: (-0.6 * sole_half_length, 0.6 * sole_half_length),
+            x_h1_ratio: (0.1, 0.9),
+            lateral_shift: (0.0, gait.lateral_shift_max),
+            lateral_sway: (0.0, gait.lateral_sway_max),
+        }
+    }
+
+    /// The starting point of the search: hip centred, uniform progress, half the allowed shift,
+    /// no sway.
+    pub fn initial(&self, gait: &GaitParams) -> StepDesign {
+        StepDesign {
+            hip_offset_x: 0.0,
+            x_h1_ratio: gait.tv_ratio.clamp(self.x_h1_ratio.0, self.x_h1_ratio.1),
+            lateral_shift: 0.5 * (self.lateral_shift.0 + self.lateral_shift.1),
+            lateral_sway: self.lateral_sway.0,
+        }
+    }
+}
+
+/// What a step starts from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepStart {
+    /// Hip state at the start of the double support (C1 continuation of what came before).
+    pub hip: Motion,
+    /// The feet during the double support (usually held; a foot that touched down early may
+    /// still be settling). Their end positions are the stance and swing start positions.
+    pub feet: [Traj3; 2],
+    /// Start (first weight shift from a stand) or Double.
+    pub kind: PhaseKind,
+    /// Stance side of the coming single support.
+    pub stance: Side,
+    /// Index the coming single support will have.
+    pub step: u32,
+}
+
+/// Where the swing foot lands for a step from `stance_pos` with the swing foot at `swing_pos`.
+pub fn footstep(
+    stance: Side,
+    stance_pos: Point3<Odom>,
+    separation: f64,
+    cmd: StepCommand,
+) -> Point3<Odom> {
+    let swing = stance.other();
+    // The swing foot's nominal place beside the stance foot.
+    let mut y = stance_pos.y() + swing.sign() * separation;
+    // Lateral steps: the foot on the side of motion steps out by twice the lateral step, the
+    // other foot closes to the nominal separation.
+    if cmd.lateral * swing.sign() > 0.0 {
+        y += 2.0 * cmd.lateral;
+    }
+    Point3::new(stance_pos.x() + cmd.length, y, stance_pos.z())
+}
+
+/// Hip speed along the walking direction at the single-support boundaries for a step of
+/// `length`: v_xhs, but never more than the mean walking speed.
+pub fn boundary_speed(gait: &GaitParams, length: f64) -> f64 {
+    let period = gait.single_support_duration + gait.double_support_duration;
+    gait.hip_velocity_x.min(length.abs() / period) * signum0(length)
+}
+
+fn signum0(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// The single-support spec of one step.
+pub fn single_support_spec(
+    gait: &GaitParams,
+    start: &StepStart,
+    cmd: StepCommand,
+    separation: f64,
+    design: &StepDesign,
+) -> SingleSupportSpec {
+    let ts = gait.single_support_duration;
+    let tv = gait.tv_ratio * ts;
+    let stance_pos = start.feet[start.stance.index()].end().p;
+    let swing_pos = start.feet[start.stance.other().index()].end().p;
+    let landing = footstep(start.stance, stance_pos, separation, cmd);
+    let s = start.stance.sign();
+    let v = boundary_speed(gait, cmd.length);
+    let travel = gait.hip_travel_ratio * cmd.length;
+    let x_hs = stance_pos.x() + design.hip_offset_x - 0.5 * travel;
+    let x_he = stance_pos.x() + design.hip_offset_x + 0.5 * travel;
+    let y_centre = stance_pos.y() - s * 0.5 * separation;
+    let y_hs = y_centre + s * design.lateral_shift;
+    let z_h = stance_pos.z() + gait.hip_height;
+    SingleSupportSpec {
+        ts,
+        t1: tv,
+        tm: tv,
+        hip_x: HipX {
+            x_hs,
+            v_xhs: v,
+            a0: gait.hip_acceleration_x * signum0(cmd.length),
+            x_h1: x_hs + design.x_h1_ratio * (x_he - x_hs),
+            x_he,
+            v_xhe: v,
+        },
+        hip_y: HipY {
+            y_hs,
+            v_yhs: s * gait.hip_velocity_y,
+            y_he: y_hs + s * design.lateral_sway,
+        },
+        hip_z: HipZ {
+            z_hs: z_h,
+            v_zhs: 0.0,
+            z_he: z_h,
+            v_zhe: 0.0,
+        },
+        swing: Swing {
+            start: swing_pos,
+            end: landing,
+            z_fm: swing_pos.z().max(landing.z()) + gait.swing_height,
+        },
+    }
+}
+
+/// One step: the double support (or first weight shift) and the single support after it.
+pub fn plan_step(
+    gait: &GaitParams,
+    start: &StepStart,
+    cmd: StepCommand,
+    separation: f64,
+    design: &StepDesign,
+) -> (Phase, Phase) {
+    let spec = single_support_spec(gait, start, cmd, separation, design);
+    let (ss_hip, ss_swing) = pta::single_support(&spec);
+    let ds_duration = match start.kind {
+        PhaseKind::Start => gait.start_duration,
+        _ => gait.double_support_duration,
+    };
+    let ds = Phase {
+        kind: start.kind,
+        support: Support::Both,
+        step: start.step.saturating_sub(1),
+        duration: ds_duration,
+        hip: Traj3::hermite(&start.hip, &ss_hip.start(), ds_duration),
+        feet: start.feet,
+    };
+    let stance = start.stance;
+    let stance_pos = start.feet[stance.index()].end().p;
+    let mut feet = [Traj3::hold(stance_pos); 2];
+    feet[stance.other().index()] = ss_swing;
+    let ss = Phase {
+        kind: PhaseKind::Single,
+        support: Support::Single(stance),
+        step: start.step,
+        duration: spec.ts,
+        hip: ss_hip,
+        feet,
+    };
+    (ds, ss)
+}
+
+/// The rest pose over two feet: hip over the middle of the soles at the walking height.
+pub fn rest_pose(gait: &GaitParams, feet: [Point3<Odom>; 2]) -> Point3<Odom> {
+    let [l, r] = feet;
+    Point3::new(
+        0.5 * (l.x() + r.x()),
+        0.5 * (l.y() + r.y()),
+        0.5 * (l.z() + r.z()) + gait.hip_height,
+    )
+}
+
+/// The final double support from `from` to rest.
+pub fn plan_stop(gait: &GaitParams, hip: &Motion, feet: [Traj3; 2], step: u32) -> Phase {
+    let rest = rest_pose(gait, [feet[0].end().p, feet[1].end().p]);
+    let duration = gait.double_support_duration;
+    Phase {
+        kind: PhaseKind::Stop,
+        support: Support::Both,
+        step,
+        duration,
+        hip: Traj3::hermite(hip, &Motion::at_rest(rest), duration),
+        feet,
+    }
+}
+
+/// Standing still, forever.
+pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32) -> Phase {
+    Phase {
+        kind: PhaseKind::Stand,
+        support: Support::Both,
+        step,
+        duration: f64::INFINITY,
+        hip: Traj3::hold(hip),
+        feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],
+    }
+}
+
+/// A foot that touched down while still moving: brought to rest in `settle` seconds with
+/// constant deceleration (Hermite from (p, v) to (p + v settle / 2, 0)), then held.
+pub fn settle(foot: &Motion, settle: f64) -> Traj3 {
+    let axis = |i: usize| {
+        let s = foot.axis(i);
+        Axis::new(Cubic::hermite(
+            s.p,
+            s.v,
+            s.p + 0.5 * s.v * settle,
+            0.0,
+            settle,
+        ))
+    };
+    Traj3::new(axis(0), axis(1), axis(2))
+}

@@ -1,0 +1,133 @@
+//! Both legs at once: the joint targets that put the base and the two soles where the walk
+//! wants them, checked against the URDF limits.
+
+use super::kinematics::{check_limits, LimitError, PointMotion};
+use super::leg::LegIkError;
+use super::model::RobotModel;
+use crate::frames::Side;
+
+/// Number of driven joints: two legs of five.
+pub const DRIVEN_JOINTS: usize = 10;
+
+/// Positions, velocities and accelerations of the driven joints, in the model's joint order.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointTargets {
+    pub q: [f64; DRIVEN_JOINTS],
+    pub qd: [f64; DRIVEN_JOINTS],
+    pub qdd: [f64; DRIVEN_JOINTS],
+}
+
+/// Why a set of Cartesian targets has no valid joint targets.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BodyError {
+    #[error("{side} leg: {source}")]
+    Unreachable { side: Side, source: LegIkError },
+    #[error(transparent)]
+    Limit(#[from] LimitError),
+    #[error("joint {joint}: knee bent {value:.3} rad, less than the planning minimum {min} rad (the IK is singular at a straight knee)")]
+    KneeStraight {
+        joint: std::sync::Arc<str>,
+        value: f64,
+        min: f64,
+    },
+}
+
+impl RobotModel {
+    /// Closed-form IK of both legs for the base (upright, no yaw) and the two sole frames, all
+    /// in odom; the result is inside the URDF's position and velocity limits or an error.
+    pub fn solve_legs(
+        &self,
+        base: &PointMotion,
+        soles: &[PointMotion; 2],
+    ) -> Result<JointTargets, BodyError> {
+        let out = self.solve_legs_unchecked(base, soles)?;
+        check_limits(self, &out.q, &out.qd)?;
+        Ok(out)
+    }
+
+    /// [`RobotModel::solve_legs`] for planning: also keeps both knees at least `knee_bend_min`
+    /// bent, away from the IK's singularity, where joint rates and the model ZMP blow up.
+    pub fn solve_legs_for_planning(
+        &self,
+        base: &PointMotion,
+        soles: &[PointMotion; 2],
+        knee_bend_min: f64,
+    ) -> Result<JointTargets, BodyError> {
+        let out = self.solve_legs(base, soles)?;
+        for leg in &self.legs {
+            let k = leg.joints[2];
+            let bend = out.q[k] * leg.geometry.signs[2];
+            if bend < knee_bend_min {
+                return Err(BodyError::KneeStraight {
+                    joint: self.joints[k].name.clone(),
+                    value: bend,
+                    min: knee_bend_min,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// The IK without the limit check (for reporting how far outside a target is).
+    pub fn solve_legs_unchecked(
+        &self,
+        base: &PointMotion,
+        soles: &[PointMotion; 2],
+    ) -> Result<JointTargets, BodyError> {
+        let mut out = JointTargets::default();
+        for leg in &self.legs {
+            let s = &soles[leg.side.index()];
+            let j = leg
+                .geometry
+                .solve(s.p - base.p, s.v - base.v, s.a - base.a)
+                .map_err(|source| BodyError::Unreachable {
+                    side: leg.side,
+                    source,
+                })?;
+            for (k, &ji) in leg.joints.iter().enumerate() {
+                out.q[ji] = j.q[k];
+                out.qd[ji] = j.qd[k];
+                out.qdd[ji] = j.qdd[k];
+            }
+        }
+        Ok(out)
+    }
+
+    /// Clamps joint targets into the URDF limits: positions to the range (with the velocity
+    /// and acceleration of a clamped joint set to zero), velocities to the velocity limit.
+    /// Returns how many joints had to be changed.
+    pub fn clamp_to_limits(&self, t: &mut JointTargets) -> usize {
+        let mut changed = 0;
+        for (j, info) in self.joints.iter().enumerate() {
+            let mut c = false;
+            if !t.q[j].is_finite() {
+                t.q[j] = 0.5 * (info.lower + info.upper);
+                t.qd[j] = 0.0;
+                t.qdd[j] = 0.0;
+                c = true;
+            }
+            if t.q[j] < info.lower || t.q[j] > info.upper {
+                t.q[j] = t.q[j].clamp(info.lower, info.upper);
+                t.qd[j] = 0.0;
+                t.qdd[j] = 0.0;
+                c = true;
+            }
+            if !t.qd[j].is_finite() || t.qd[j].abs() > info.velocity {
+                t.qd[j] = if t.qd[j].is_finite() {
+                    t.qd[j].clamp(-info.velocity, info.velocity)
+                } else {
+                    0.0
+                };
+                t.qdd[j] = 0.0;
+                c = true;
+            }
+            if !t.qdd[j].is_finite() {
+                t.qdd[j] = 0.0;
+                c = true;
+            }
+            changed += usize::from(c);
+        }
+        changed
+    }
+}

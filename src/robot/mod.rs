@@ -1,0 +1,14 @@
+//! The robot, built from its URDF: link tree, masses, leg chains and limits, sole and sensor
+//! geometry ([`model`]); forward kinematics over the tree ([`kinematics`]); closed-form leg
+//! IK ([`leg`]) and both legs together within the limits ([`body`]). Pure: the only I/O is
+//! reading the URDF file when asked to.
+
+pub mod body;
+pub mod kinematics;
+pub mod leg;
+pub mod model;
+
+pub use body::{BodyError, JointTargets, DRIVEN_JOINTS};
+pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame, PointMotion};
+pub use leg::{LegGeometry, LegIkError, LegJoints};
+pub use model::{JointInfo, Leg, ModelError, RobotModel, SoleRect, BUNDLED_URDF};
