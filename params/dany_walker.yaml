@@ -42,8 +42,8 @@ pta_walker:
       knee_bend_min: 0.3            # rad: planned steps keep the knees at least this bent
     # Touchdown from the swing sole's force, and terrain adaptation.
     contact:
-      touchdown_force: 4.0          # N (about 20 % of the robot's weight)
-      release_force: 1.5            # N, hysteresis
+      touchdown_force: 2.0          # N (10 % of the robot's weight)
+      release_force: 0.8            # N, hysteresis; first touch above it gives the ground height
       min_swing_fraction: 0.6       # accept touchdown after 0.6 Ts
       late_descent_speed: 0.01      # m/s, searching for lower ground
       late_descent_max: 0.03        # m below the planned landing height

@@ -259,18 +259,18 @@ pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32) -> Phase {
     }
 }
 
-/// A foot that touched down while still moving: brought to rest in `settle` seconds with
-/// constant deceleration (Hermite from (p, v) to (p + v settle / 2, 0)), then held.
-pub fn settle(foot: &Motion, settle: f64) -> Traj3 {
+/// A foot that touched down while still moving: brought to rest in `settle` seconds, then
+/// held. Horizontally with constant deceleration (Hermite from (p, v) to (p + v settle / 2, 0));
+/// vertically to `ground_z` when the height of first contact is known (the foot returns to
+/// the ground it found instead of pressing on into it), else like the horizontal axes.
+pub fn settle(foot: &Motion, settle: f64, ground_z: Option<f64>) -> Traj3 {
     let axis = |i: usize| {
         let s = foot.axis(i);
-        Axis::new(Cubic::hermite(
-            s.p,
-            s.v,
-            s.p + 0.5 * s.v * settle,
-            0.0,
-            settle,
-        ))
+        let end = match (i, ground_z) {
+            (2, Some(z)) => z,
+            _ => s.p + 0.5 * s.v * settle,
+        };
+        Axis::new(Cubic::hermite(s.p, s.v, end, 0.0, settle))
     };
     Traj3::new(axis(0), axis(1), axis(2))
 }

@@ -191,6 +191,11 @@ pub struct Walker {
     soles: [SoleInput; 2],
     contact: [bool; 2],
     swing_released: bool,
+    /// Commanded height of the swing sole when its force first rose above the release level
+    /// in this swing: the ground it found.
+    first_touch_z: Option<f64>,
+    /// The ground height found by the last touchdown, for the foot that landed.
+    landing_z: Option<(Side, f64)>,
     live: bool,
     offset: [OffsetAxis; 2],
     counters: Counters,
@@ -225,6 +230,8 @@ impl Walker {
             }; 2],
             contact: [false; 2],
             swing_released: false,
+            first_touch_z: None,
+            landing_z: None,
             live: false,
             offset: [OffsetAxis::zero(); 2],
             counters: Counters::default(),
@@ -563,6 +570,7 @@ impl Walker {
                 if next.phase.kind == PhaseKind::Single {
                     self.counters.steps += 1;
                     self.swing_released = false;
+                    self.first_touch_z = None;
                 }
                 self.events.push(Event::PhaseStarted {
                     kind: next.phase.kind,
@@ -584,6 +592,13 @@ impl Walker {
         let c = &self.params.contact;
         let nominal = cur.nominal;
         let min_t = c.min_swing_fraction * nominal;
+        if self.first_touch_z.is_none()
+            && local >= min_t
+            && self.sole_force(swing) > c.release_force
+        {
+            let z = cur.phase.feet[swing.index()].eval(local).p.z();
+            self.first_touch_z = Some(z);
+        }
         if loaded && local < cur.phase.duration {
             let early = local < nominal && self.swing_released && local >= min_t;
             let late = cur.extended && local >= nominal;
@@ -603,6 +618,7 @@ impl Walker {
                     kind,
                     at: local,
                 });
+                self.landing_z = self.first_touch_z.map(|z| (swing, z));
                 let now = self.timeline.current_mut();
                 now.phase.duration = local.max(1e-6);
                 self.timeline.truncate_after_current();
@@ -611,7 +627,11 @@ impl Walker {
             return false;
         }
         if local >= cur.phase.duration {
-            if loaded {
+            // At the planned end the foot is on the ground it expected, at rest, and carries
+            // little until the double support shifts the weight: touching (above the release
+            // level of the hysteresis) is enough.
+            let touching = loaded || self.sole_force(swing) > c.release_force;
+            if touching {
                 self.events.push(Event::Touchdown {
                     side: swing,
                     kind: if cur.extended {
@@ -642,22 +662,35 @@ impl Walker {
         false
     }
 
-    /// The ground is lower than planned: the swing foot keeps descending at the late-descent
-    /// speed (a Hermite segment from rest, C1) to at most `late_descent_max` below the planned
-    /// landing height, and the hip comes to rest.
+    /// Total force of one sole's latest reading.
+    fn sole_force(&self, side: Side) -> f64 {
+        let s = &self.soles[side.index()];
+        s.forces[..s.n].iter().sum()
+    }
+
+    /// The ground is lower than planned: the swing foot keeps descending, C1 from rest: it
+    /// accelerates to the late-descent speed within the settle time, descends at that speed and
+    /// comes to rest `late_descent_max` below the planned landing height. The hip comes to rest.
     fn extend_descent(&mut self, swing: Side) {
-        let c = self.params.contact.clone();
-        let settle = self.params.contact.settle_time;
+        let c = &self.params.contact;
+        let (v, depth, ramp) = (c.late_descent_speed, c.late_descent_max, c.settle_time);
         let cur = self.timeline.current_mut();
-        let depth = c.late_descent_max;
-        // Peak speed of a rest-to-rest Hermite is 1.5 depth / duration.
-        let descent = (1.5 * depth / c.late_descent_speed).max(settle);
+        // Ramps of `ramp` seconds cover v ramp / 2 each; shorten them if the depth is small.
+        let ramp = ramp.min(depth / v);
+        let cruise = (depth - v * ramp) / v;
         let foot = &mut cur.phase.feet[swing.index()];
-        let z = foot.axes[2].end();
-        foot.axes[2] = foot.axes[2].then(Cubic::hermite(z.p, 0.0, z.p - depth, 0.0, descent));
+        let z0 = foot.axes[2].end().p;
+        let z1 = z0 - 0.5 * v * ramp;
+        let z2 = z1 - v * cruise;
+        let mut axis = foot.axes[2].then(Cubic::hermite(z0, 0.0, z1, -v, ramp));
+        if cruise > 0.0 {
+            axis = axis.then(Cubic::hermite(z1, -v, z2, -v, cruise));
+        }
+        foot.axes[2] = axis.then(Cubic::hermite(z2, -v, z0 - depth, 0.0, ramp));
+        let descent = 2.0 * ramp + cruise.max(0.0);
         let hip = &mut cur.phase.hip.axes[0];
         let x = hip.end();
-        let stop = (0.5 * descent).max(settle);
+        let stop = (0.5 * descent).max(ramp);
         *hip = hip.then(Cubic::hermite(x.p, x.v, x.p + 0.5 * x.v * stop, 0.0, stop));
         cur.phase.duration += descent;
         cur.extended = true;
@@ -674,10 +707,12 @@ impl Walker {
             let end_t = last.end();
             let end = last.phase.eval(last.phase.duration);
             let settle = self.params.contact.settle_time;
+            let landing = self.landing_z.take();
             let feet: [Traj3; 2] = std::array::from_fn(|i| {
                 let m = &end.feet[i];
                 if m.v.coords.norm() > 1e-12 {
-                    planner::settle(m, settle)
+                    let ground = landing.and_then(|(s, z)| (s.index() == i).then_some(z));
+                    planner::settle(m, settle, ground)
                 } else {
                     Traj3::hold(m.p)
                 }
@@ -720,9 +755,13 @@ impl Walker {
         let target = if !(f.enabled && self.live) {
             Some([0.0, 0.0])
         } else if in_single {
+            // The receding-horizon Hermite below is a second-order system with damping ratio
+            // 2/sqrt(6) = 0.82: it overshoots a change of its target by at most 1.2 %, so a
+            // target within 97 % of the bound keeps the hip within it.
+            let bound = 0.97 * f.max_hip_shift;
             match (self.status.zmp_measured, self.status.zmp_model) {
                 (Some(m), Some(p)) => Some(std::array::from_fn(|i| {
-                    (-f.zmp_gain * (m[i] - p[i])).clamp(-f.max_hip_shift, f.max_hip_shift)
+                    (-f.zmp_gain * (m[i] - p[i])).clamp(-bound, bound)
                 })),
                 _ => None,
             }
@@ -732,13 +771,11 @@ impl Walker {
         let Some(target) = target else { return };
         let settle = f.settle_time;
         for (i, axis) in self.offset.iter_mut().enumerate() {
-            let now = axis.eval(t);
-            if (target[i] - axis.target).abs() < 1e-7
-                && now.v == 0.0
-                && (now.p - target[i]).abs() < 1e-12
-            {
+            // An unchanged target: the segment under way reaches it exactly.
+            if (target[i] - axis.target).abs() < 1e-9 {
                 continue;
             }
+            let now = axis.eval(t);
             *axis = OffsetAxis {
                 t0: t,
                 seg: Cubic::hermite(now.p, now.v, target[i], 0.0, settle),

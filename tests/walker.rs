@@ -1,0 +1,589 @@
+//! The walker's behaviour, driven like the node drives it: ticks at the control rate, sole
+//! forces from a simple ground model, commands and parameter changes.
+
+use pta_walker::gait::trajectory::PhaseKind;
+use pta_walker::walker::{Event, PressureReject, Touchdown};
+use pta_walker::{ParamValue, Params, RobotModel, Side, Support, Walker};
+use std::sync::Arc;
+
+const DT: f64 = 0.005;
+const WEIGHT: f64 = 2.063 * 9.80665;
+
+fn setup() -> (Arc<RobotModel>, Params) {
+    let p = Params::bundled().expect("params");
+    (Arc::new(RobotModel::from_params(&p).expect("model")), p)
+}
+
+/// Ground height under a sole centre at (x, y).
+type Ground = fn(f64, f64) -> f64;
+
+fn flat(_: f64, _: f64) -> f64 {
+    0.0
+}
+
+/// Feeds the walker sole forces computed from its own targets: a sole within 0.2 mm of the
+/// ground (or below it) touches it; the weight is split between touching soles by the hip
+/// position between them, and a sole commanded below the ground presses with 2000 N/m of
+/// penetration (what a position servo pushing against the floor does); each sole's load is
+/// spread over its sensors so that the CoP is `cop_dx` ahead of the sole centre (as far as the
+/// sensor triangle allows).
+struct Sim {
+    ground: Ground,
+    cop_dx: f64,
+}
+
+impl Sim {
+    fn feed(&self, w: &mut Walker, t: f64) {
+        let s = w.status().clone();
+        let feet = s.targets.feet;
+        let on: [bool; 2] = std::array::from_fn(|i| {
+            feet[i].p.z() <= (self.ground)(feet[i].p.x(), feet[i].p.y()) + 2e-4
+        });
+        let share = match on {
+            [true, true] => {
+                let (l, r) = (feet[0].p.coords, feet[1].p.coords);
+                let h = s.targets.hip.p.coords;
+                let d = (l - r).xy();
+                let a = ((h - r).xy().dot(&d) / d.norm_squared()).clamp(0.0, 1.0);
+                [a, 1.0 - a]
+            }
+            [true, false] => [1.0, 0.0],
+            [false, true] => [0.0, 1.0],
+            [false, false] => [0.0, 0.0],
+        };
+        let press: [f64; 2] = std::array::from_fn(|i| {
+            if on[i] {
+                share[i] * WEIGHT
+                    + 2000.0
+                        * ((self.ground)(feet[i].p.x(), feet[i].p.y()) - feet[i].p.z()).max(0.0)
+            } else {
+                0.0
+            }
+        });
+        let total = press[0] + press[1];
+        for side in Side::BOTH {
+            let f = if total > 0.0 {
+                WEIGHT * press[side.index()] / total
+            } else {
+                0.0
+            };
+            // Toe pair at +0.04, heel at -0.04: toe share a puts the CoP at 0.08 a - 0.04.
+            let a = ((self.cop_dx + 0.04) / 0.08).clamp(0.0, 1.0);
+            let forces = [0.5 * a * f, 0.5 * a * f, (1.0 - a) * f];
+            w.accept_pressure(side, t, &forces).expect("valid forces");
+        }
+    }
+}
+
+fn walking(p: &mut Params, steps: u32) {
+    p.command.walk_on_start = true;
+    p.command.steps = steps;
+}
+
+/// Runs to `t_end`, with or without sensors; returns every event with its time.
+fn run(w: &mut Walker, sim: Option<&Sim>, t0: f64, t_end: f64) -> Vec<(f64, Event)> {
+    let mut events = Vec::new();
+    let mut t = t0;
+    while t < t_end {
+        if let Some(s) = sim {
+            s.feed(w, t);
+        }
+        w.tick(t);
+        events.extend(w.events().iter().map(|e| (t, *e)));
+        t += DT;
+    }
+    events
+}
+
+fn touchdowns(ev: &[(f64, Event)], kind: Touchdown) -> usize {
+    ev.iter()
+        .filter(|(_, e)| matches!(e, Event::Touchdown { kind: k, .. } if *k == kind))
+        .count()
+}
+
+#[test]
+fn standing_publishes_valid_windows() {
+    let (model, p) = setup();
+    let n = p.control.window_points as usize;
+    let mut w = Walker::new(model.clone(), p, 10.0).expect("walker");
+    for i in 0..50 {
+        let t = 10.0 + i as f64 * DT;
+        let s = w.tick(t).clone();
+        assert_eq!(s.phase, PhaseKind::Stand);
+        let win = w.window();
+        assert_eq!(win.len(), n);
+        for (k, sp) in win.iter().enumerate() {
+            assert!((sp.time - (t + (k + 1) as f64 * DT)).abs() < 1e-9);
+            for (j, info) in model.joints.iter().enumerate() {
+                assert!(sp.joints.q[j] >= info.lower && sp.joints.q[j] <= info.upper);
+                assert_eq!(sp.joints.qd[j], 0.0);
+            }
+        }
+        assert!(win.windows(2).all(|a| a[1].time > a[0].time));
+    }
+    assert!(!w.status().sensors_live);
+}
+
+#[test]
+fn command_starts_and_zero_command_stops_in_double_support() {
+    let (model, p) = setup();
+    let period = p.step_period();
+    let mut w = Walker::new(model, p.clone(), 0.0).expect("walker");
+    run(&mut w, None, 0.0, 1.0);
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    // 0.1 m per step.
+    w.set_command(0.1 / period, 0.0);
+    let ev = run(
+        &mut w,
+        None,
+        1.0,
+        1.0 + p.gait.start_duration + 0.5 * p.gait.single_support_duration,
+    );
+    assert_eq!(w.status().phase, PhaseKind::Single);
+    assert!(ev.iter().any(|(_, e)| matches!(
+        e,
+        Event::PhaseStarted {
+            kind: PhaseKind::Start,
+            ..
+        }
+    )));
+    let step = w.status().step;
+    w.set_command(0.0, 0.0);
+    let t = w.status().time + DT;
+    let ev = run(&mut w, None, t, t + 3.0 * period);
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    let singles = ev
+        .iter()
+        .filter(|(_, e)| {
+            matches!(
+                e,
+                Event::PhaseStarted {
+                    kind: PhaseKind::Single,
+                    ..
+                }
+            )
+        })
+        .count();
+    assert_eq!(singles, 0, "no new step after the stop command");
+    assert!(ev.iter().any(|(_, e)| matches!(
+        e,
+        Event::PhaseStarted {
+            kind: PhaseKind::Stop,
+            ..
+        }
+    )));
+    assert_eq!(w.status().step, step);
+    let f = w.status().targets.feet;
+    assert!(
+        (f[0].p.x() - f[1].p.x()).abs() > 0.09,
+        "stopped with the feet a step apart"
+    );
+    assert!(f[0].v.coords.norm() == 0.0 && f[1].v.coords.norm() == 0.0);
+    assert!(w.status().targets.hip.v.coords.norm() < 1e-12);
+}
+
+#[test]
+fn cmd_vel_is_clamped_and_nonfinite_ignored() {
+    let (model, p) = setup();
+    let mut w = Walker::new(model, p.clone(), 0.0).expect("walker");
+    w.set_command(10.0, -10.0);
+    assert_eq!(w.command().length, p.command.max_step_length);
+    assert_eq!(w.command().lateral, -p.command.max_lateral_step);
+    w.set_command(f64::NAN, f64::INFINITY);
+    assert!(w.command().is_zero());
+}
+
+#[test]
+fn bad_pressure_messages_are_dropped_and_counted() {
+    let (model, mut p) = setup();
+    walking(&mut p, 0);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: flat,
+        cop_dx: 0.0,
+    };
+    run(&mut w, Some(&sim), 0.0, 2.0);
+    assert!(w.status().sensors_live);
+    let before = w.counters().clone();
+    let t = 2.0;
+    let cases: [(&[f64], &str); 5] = [
+        (&[1.0, 1.0], "wrong_length"),
+        (&[1.0, 1.0, 1.0, 1.0], "wrong_length"),
+        (&[1.0, f64::NAN, 1.0], "not_finite"),
+        (&[f64::INFINITY, 1.0, 1.0], "not_finite"),
+        (&[1.0, -0.5, 1.0], "negative_force"),
+    ];
+    for (forces, key) in cases {
+        let e = w.accept_pressure(Side::Left, t, forces).unwrap_err();
+        assert_eq!(e.key(), key, "{forces:?}");
+    }
+    assert!(matches!(
+        w.accept_pressure(Side::Right, t, &[0.0; 2]),
+        Err(PressureReject::WrongLength {
+            expected: 3,
+            got: 2,
+            ..
+        })
+    ));
+    let c = w.counters();
+    assert_eq!(c.rejected_wrong_length - before.rejected_wrong_length, 3);
+    assert_eq!(c.rejected_not_finite - before.rejected_not_finite, 2);
+    assert_eq!(c.rejected_negative - before.rejected_negative, 1);
+    assert_eq!(c.accepted_pressure, before.accepted_pressure);
+    // The walk goes on, still closed loop.
+    run(&mut w, Some(&sim), 2.0, 8.0);
+    assert!(w.status().sensors_live);
+    assert!(w.counters().steps >= 2);
+}
+
+#[test]
+fn stale_sensors_turn_open_loop_and_back() {
+    let (model, mut p) = setup();
+    walking(&mut p, 0);
+    let timeout = p.sensors.timeout;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: flat,
+        cop_dx: 0.0,
+    };
+    let ev = run(&mut w, Some(&sim), 0.0, 1.0);
+    assert!(ev.iter().any(|(_, e)| *e == Event::SensorsLive(true)));
+    let ev = run(&mut w, None, 1.0, 1.0 + timeout + 0.05);
+    let off: Vec<f64> = ev
+        .iter()
+        .filter(|(_, e)| *e == Event::SensorsLive(false))
+        .map(|(t, _)| *t)
+        .collect();
+    assert_eq!(off.len(), 1);
+    assert!(
+        off[0] > 1.0 + timeout - DT && off[0] <= 1.0 + timeout + 2.0 * DT,
+        "open loop at {}",
+        off[0]
+    );
+    assert!(!w.status().sensors_live && w.status().zmp_measured.is_none());
+    let t = w.status().time + DT;
+    let ev = run(&mut w, Some(&sim), t, t + 0.1);
+    assert!(ev.iter().any(|(_, e)| *e == Event::SensorsLive(true)));
+    assert!(w.status().sensors_live);
+}
+
+fn raised_under_second_step(x: f64, _: f64) -> f64 {
+    if x > 0.05 {
+        0.01
+    } else {
+        0.0
+    }
+}
+
+fn lowered_under_second_step(x: f64, _: f64) -> f64 {
+    if x > 0.05 {
+        -0.01
+    } else {
+        0.0
+    }
+}
+
+fn cliff(x: f64, _: f64) -> f64 {
+    if x > 0.05 {
+        -0.2
+    } else {
+        0.0
+    }
+}
+
+/// Largest change of a target velocity between consecutive ticks, over what the target's
+/// acceleration allows.
+fn velocity_jumps(w: &mut Walker, sim: &Sim, t0: f64, t1: f64) -> f64 {
+    let mut prev: Option<pta_walker::gait::trajectory::CartesianTargets> = None;
+    let mut worst: f64 = 0.0;
+    let mut t = t0;
+    while t < t1 {
+        sim.feed(w, t);
+        let s = w.tick(t).targets;
+        if let Some(p) = prev {
+            for (a, b) in [
+                (p.hip, s.hip),
+                (p.feet[0], s.feet[0]),
+                (p.feet[1], s.feet[1]),
+            ] {
+                let dv = (b.v - a.v).coords.norm();
+                let allowed = a.a.coords.norm().max(b.a.coords.norm()) * DT;
+                worst = worst.max(dv - allowed);
+            }
+        }
+        prev = Some(s);
+        t += DT;
+    }
+    worst
+}
+
+#[test]
+fn early_touchdown_ends_the_swing_on_higher_ground() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let hip_height = p.gait.hip_height;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: raised_under_second_step,
+        cop_dx: 0.0,
+    };
+    let mut t = 0.0;
+    let mut events = Vec::new();
+    while t < 20.0 {
+        sim.feed(&mut w, t);
+        w.tick(t);
+        events.extend(w.events().iter().map(|e| (t, *e)));
+        t += DT;
+    }
+    assert!(touchdowns(&events, Touchdown::Early) >= 1, "{events:?}");
+    // The foot stopped on the 1 cm rise: the walk ends standing on it.
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    let f = w.status().targets.feet;
+    let raised = if f[0].p.x() > f[1].p.x() { f[0] } else { f[1] };
+    assert!(
+        (raised.p.z() - 0.01).abs() < 1e-3,
+        "front foot at z = {}",
+        raised.p.z()
+    );
+    // The hip keeps its height over the new stance.
+    assert!(w.status().targets.hip.p.z() > hip_height + 0.004);
+    // C1 through the early touchdown.
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let jump = velocity_jumps(&mut w, &sim, 0.0, 14.0);
+    assert!(
+        jump < 1e-3,
+        "velocity jumps by {jump} m/s beyond its acceleration"
+    );
+}
+
+#[test]
+fn late_touchdown_keeps_descending_on_lower_ground() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let max = p.contact.late_descent_max;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: lowered_under_second_step,
+        cop_dx: 0.0,
+    };
+    let mut events = Vec::new();
+    let mut lowest: f64 = 0.0;
+    let mut t = 0.0;
+    while t < 25.0 {
+        sim.feed(&mut w, t);
+        let s = w.tick(t);
+        lowest = lowest
+            .min(s.targets.feet[0].p.z())
+            .min(s.targets.feet[1].p.z());
+        events.extend(w.events().iter().map(|e| (t, *e)));
+        t += DT;
+    }
+    assert!(
+        touchdowns(&events, Touchdown::LateSearch) >= 1,
+        "{events:?}"
+    );
+    assert!(touchdowns(&events, Touchdown::Late) >= 1, "{events:?}");
+    assert_eq!(touchdowns(&events, Touchdown::NoContact), 0);
+    assert!(lowest < -0.0095 && lowest > -max, "lowest foot {lowest}");
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let jump = velocity_jumps(&mut w, &sim, 0.0, 16.0);
+    assert!(
+        jump < 1e-3,
+        "velocity jumps by {jump} m/s beyond its acceleration"
+    );
+}
+
+#[test]
+fn descent_into_nothing_is_bounded() {
+    let (model, mut p) = setup();
+    walking(&mut p, 2);
+    let max = p.contact.late_descent_max;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: cliff,
+        cop_dx: 0.0,
+    };
+    let mut events = Vec::new();
+    let mut lowest: f64 = 0.0;
+    let mut t = 0.0;
+    while t < 25.0 {
+        sim.feed(&mut w, t);
+        let s = w.tick(t);
+        lowest = lowest
+            .min(s.targets.feet[0].p.z())
+            .min(s.targets.feet[1].p.z());
+        events.extend(w.events().iter().map(|e| (t, *e)));
+        t += DT;
+    }
+    assert!(touchdowns(&events, Touchdown::NoContact) >= 1, "{events:?}");
+    assert!(
+        (lowest + max).abs() < 1e-9,
+        "the foot went to {lowest}, bound {max}"
+    );
+    assert!(w.counters().landings_without_contact >= 1);
+}
+
+#[test]
+fn zmp_feedback_moves_the_hip_against_the_error_within_bounds() {
+    let (model, mut p) = setup();
+    walking(&mut p, 0);
+    let bound = p.feedback.max_hip_shift;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    // All the load on the toes: the measured ZMP is ahead of the model ZMP.
+    let sim = Sim {
+        ground: flat,
+        cop_dx: 0.04,
+    };
+    let mut min_offset: f64 = 0.0;
+    let mut t = 0.0;
+    while t < 12.0 {
+        sim.feed(&mut w, t);
+        let s = w.tick(t);
+        assert!(
+            s.feedback_offset[0].abs() <= bound + 1e-12
+                && s.feedback_offset[1].abs() <= bound + 1e-12
+        );
+        min_offset = min_offset.min(s.feedback_offset[0]);
+        t += DT;
+    }
+    assert!(
+        min_offset < -0.5 * bound,
+        "the hip moved back by {min_offset} only"
+    );
+    // Without sensors the offset returns to zero.
+    let t1 = t + 2.0;
+    while t < t1 {
+        w.tick(t);
+        t += DT;
+    }
+    assert!(
+        w.status().feedback_offset[0].abs() < 1e-9,
+        "offset {:?} live {}",
+        w.status().feedback_offset,
+        w.status().sensors_live
+    );
+}
+
+#[test]
+fn the_walker_is_deterministic() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let sim = Sim {
+        ground: raised_under_second_step,
+        cop_dx: 0.01,
+    };
+    let mut a = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+    let mut b = Walker::new(model, p, 0.0).expect("walker");
+    let mut t = 0.0;
+    while t < 12.0 {
+        sim.feed(&mut a, t);
+        sim.feed(&mut b, t);
+        a.tick(t);
+        b.tick(t);
+        assert_eq!(a.window(), b.window());
+        assert_eq!(a.status(), b.status());
+        t += DT;
+    }
+}
+
+#[test]
+fn consecutive_windows_agree_where_they_overlap() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let mut prev: Vec<pta_walker::walker::Setpoint> = Vec::new();
+    let mut t = 0.0;
+    let mut compared = 0;
+    while t < 14.0 {
+        w.tick(t);
+        let cur = w.window().to_vec();
+        for old in prev.iter().skip(1) {
+            let new = cur
+                .iter()
+                .find(|s| (s.time - old.time).abs() < 1e-9)
+                .expect("overlap");
+            for j in 0..10 {
+                assert!(
+                    (new.joints.q[j] - old.joints.q[j]).abs() < 1e-12,
+                    "t={t} joint {j}"
+                );
+                assert!(
+                    (new.joints.qd[j] - old.joints.qd[j]).abs() < 1e-9,
+                    "t={t} joint {j}"
+                );
+            }
+            compared += 1;
+        }
+        prev = cur;
+        t += DT;
+    }
+    assert!(compared > 40_000);
+}
+
+#[test]
+fn gait_changes_wait_for_the_step_boundary_and_bad_ones_are_refused() {
+    let (model, mut p) = setup();
+    walking(&mut p, 0);
+    let mut w = Walker::new(model, p.clone(), 0.0).expect("walker");
+    // Into the first single support.
+    run(&mut w, None, 0.0, p.gait.start_duration + 0.5);
+    assert_eq!(w.status().phase, PhaseKind::Single);
+    let landing_before = swing_landing(&w);
+    let mut q = w.params().clone();
+    q.set("gait.step_length", &ParamValue::Double(0.05))
+        .expect("in range");
+    w.set_params(q).expect("accepted");
+    let t = w.status().time + DT;
+    run(&mut w, None, t, t + 0.5);
+    assert_eq!(
+        swing_landing(&w),
+        landing_before,
+        "the current step is unchanged"
+    );
+    assert_eq!(w.params().gait.step_length, 0.1, "not yet applied");
+    // Next single support: 5 cm steps.
+    let t = w.status().time + DT;
+    let ev = run(&mut w, None, t, t + p.step_period());
+    assert!(ev.iter().any(|(_, e)| *e == Event::ParamsApplied));
+    assert_eq!(w.requested_params().gait.step_length, 0.05);
+    // Refused: the old value is kept, with the reason.
+    let mut bad = w.params().clone();
+    bad.set("gait.hip_height", &ParamValue::Double(0.3))
+        .expect("in range");
+    let e = w.set_params(bad).unwrap_err();
+    assert!(e.reason.contains("stand pose"), "{e}");
+    assert_eq!(w.params().gait.hip_height, p.gait.hip_height);
+    let mut ro = w.params().clone();
+    ro.robot.base_link = "pelvis".into();
+    assert!(w.set_params(ro).unwrap_err().reason.contains("read-only"));
+}
+
+fn swing_landing(w: &Walker) -> [f64; 3] {
+    let cur = w.timeline().current();
+    let Support::Single(stance) = cur.phase.support else {
+        panic!("not in single support")
+    };
+    let p = cur.phase.feet[stance.other().index()].end().p;
+    [p.x(), p.y(), p.z()]
+}
+
+#[test]
+fn joint_targets_are_clamped_into_the_limits() {
+    let (model, _) = setup();
+    let mut t = pta_walker::robot::JointTargets::default();
+    t.q[2] = -0.3; // knee bent backwards
+    t.q[0] = f64::NAN;
+    t.qd[1] = 100.0;
+    let changed = model.clamp_to_limits(&mut t);
+    assert_eq!(changed, 3);
+    assert_eq!(t.q[2], 0.0);
+    assert_eq!((t.qd[2], t.qdd[2]), (0.0, 0.0));
+    assert!(t.q[0].is_finite() && t.q[0] >= -0.5 && t.q[0] <= 0.5);
+    assert_eq!(t.qd[1], 6.5);
+    assert!(pta_walker::robot::check_limits(&model, &t.q, &t.qd).is_ok());
+}
