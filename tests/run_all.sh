@@ -111,6 +111,13 @@ stage_system() {
   # the real interpreter, not a pyenv shim, so that the venv stamp names what built the venv
   PYTHON="$("$PYTHON" -c 'import sys; print(sys.executable)')"
   echo "python: $PYTHON ($("$PYTHON" -c 'import platform; print(platform.python_version())'))"
+  # Building msg/ compiles Python extension modules: Python.h must be there (Debian's own
+  # python3 has it only with python3-dev; a pyenv or python.org build ships it).
+  if ! "$PYTHON" -c 'import os, sysconfig, sys; sys.exit(not os.path.exists(os.path.join(sysconfig.get_paths()["include"], "Python.h")))'; then
+    echo "Python.h missing for $PYTHON: installing python3-dev with apt-get"
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends python3-dev
+  fi
 }
 
 stage_venv() {
