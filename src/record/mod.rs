@@ -1,0 +1,48 @@
+//! rosbag2 (MCAP) recording.
+//!
+//! A bag is what `ros2 bag record -s mcap -o DIR` writes: a directory `DIR` with
+//! `DIR_0.mcap` and, once finished, `metadata.yaml`. The MCAP file has the `ros2` profile, one
+//! schema per type (`pkg/msg/Type`, encoding `ros2msg`, the .msg text of the type and its
+//! dependencies), one channel per topic (message encoding `cdr`, metadata
+//! `offered_qos_profiles` and `topic_type_hash`), messages in chunks with message indexes, a
+//! `rosbag2` Metadata record with the bag information, and a summary with Statistics.
+//!
+//! ```no_run
+//! use pta_walker::record::{BagOptions, BagWriter, QosProfile, Recorder, TopicSpec};
+//! # fn main() -> Result<(), pta_walker::record::RecordError> {
+//! let mut bag = BagWriter::create("walk_bag", BagOptions::default())?;
+//! let zmp = bag.add_topic(TopicSpec::new(
+//!     "/walker/zmp",
+//!     "geometry_msgs/msg/PointStamped",
+//!     QosProfile::reliable(10),
+//! ))?;
+//! let recorder = Recorder::spawn(bag, 4096)?;
+//! # let (t, cdr) = (0u64, vec![0u8, 1, 0, 0]);
+//! recorder.record(zmp, t, t, cdr); // never blocks; drops (and counts) when full
+//! let dropped = recorder.stats().dropped();
+//! # let _ = dropped;
+//! recorder.finish()?; // on SIGINT/SIGTERM
+//! # Ok(()) }
+//! ```
+
+mod error;
+mod metadata;
+mod msgdef;
+mod qos;
+mod recorder;
+mod recover;
+mod writer;
+
+pub use error::RecordError;
+pub use metadata::{BagInfo, FileInfo, TopicInfo, BAG_FORMAT_VERSION};
+pub use msgdef::{
+    parse_fields, Field, FieldType, MsgDefinition, TypeRegistry, BUILTIN_DEFINITIONS,
+    DEFINITIONS_SOURCE,
+};
+pub use qos::{
+    offered_qos_profiles_yaml, parse_offered_qos_profiles, Durability, History, Liveliness,
+    QosDuration, QosProfile, Reliability,
+};
+pub use recorder::{RecordSender, Recorder, RecorderStats};
+pub use recover::{recover, RecoveryReport};
+pub use writer::{BagOptions, BagSummary, BagWriter, Compression, TopicId, TopicSpec};
