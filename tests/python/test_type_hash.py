@@ -7,13 +7,10 @@
 """
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
-import pytest
+from bag_helpers import REPO, ros_share, rust_types  # noqa: F401 (fixtures)
 
-REPO = Path(__file__).resolve().parents[2]
 CUSTOM = ["pta_walker_msgs/msg/FootPressure", "pta_walker_msgs/msg/WalkState"]
 
 
@@ -81,14 +78,14 @@ def rosidl_hashes(tmp_path: Path, share: Path) -> dict:
 
 
 def test_custom_hashes_match_rosidl_generator(rust_types, ros_share, tmp_path):
-    pytest.importorskip("rosidl_generator_type_description")
     expected = rosidl_hashes(tmp_path, ros_share)
     for ty in CUSTOM:
         assert rust_types[ty]["type_hash"] == expected[ty], ty
 
 
 def test_all_hashes_match_rosbags(rust_types):
-    typesys = pytest.importorskip("rosbags.typesys")
+    from rosbags import typesys
+
     store = typesys.get_typestore(typesys.Stores.ROS2_KILTED)
     for ty in CUSTOM:
         name = ty.split("/")[-1]
