@@ -545,4 +545,61 @@ fn full_disk_is_an_error_not_a_panic() {
         Err(RecordError::Stopped(_))
     ));
     assert!(w.finish().is_err());
+
+    // The same through a Recorder: the error and the drops show in its counters.
+    std::fs::remove_dir_all(mnt.join("b")).unwrap();
+    let mut w = BagWriter::create(
+        mnt.join("r"),
+        BagOptions {
+            compression: Compression::None,
+            chunk_size: 4096,
+            ..BagOptions::default()
+        },
+    )
+    .unwrap();
+    let id = w
+        .add_topic(TopicSpec::new(
+            "/p",
+            "geometry_msgs/msg/Point",
+            QosProfile::reliable(10),
+        ))
+        .unwrap();
+    let rec = Recorder::spawn(w, 2000).unwrap();
+    for i in 0..1000u64 {
+        rec.record(id, i, i, data.clone());
+    }
+    let start = Instant::now();
+    while rec.stats().error.is_none() && start.elapsed() < Duration::from_secs(10) {
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let stats = rec.stats();
+    let error = stats
+        .error
+        .clone()
+        .expect("the recorder reports the full disk");
+    assert!(error.contains("No space left"), "{error}");
+    assert!(stats.dropped_after_error > 0, "{stats:?}");
+    assert!(!rec.record(id, 0, 0, data.clone()));
+    let err = rec.finish().unwrap_err();
+    assert!(matches!(err, RecordError::Io { .. }), "{err:?}");
+}
+
+#[test]
+fn empty_bag_is_valid() {
+    let base = tmp_dir("empty");
+    let dir = base.join("e");
+    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
+    w.add_topic(TopicSpec::new(
+        "/p",
+        "geometry_msgs/msg/Point",
+        QosProfile::reliable(10),
+    ))
+    .unwrap();
+    let s = w.finish().unwrap();
+    assert_eq!(s.info.message_count, 0);
+    let buf = std::fs::read(dir.join("e_0.mcap")).unwrap();
+    let summary = mcap::Summary::read(&buf).unwrap().unwrap();
+    assert_eq!(summary.stats.unwrap().message_count, 0);
+    assert_eq!(summary.channels.len(), 1);
+    std::fs::remove_dir_all(&base).unwrap();
 }

@@ -7,6 +7,17 @@
 //! `offered_qos_profiles` and `topic_type_hash`), messages in chunks with message indexes, a
 //! `rosbag2` Metadata record with the bag information, and a summary with Statistics.
 //!
+//! Durability: each chunk is built in memory and written whole; the open chunk is closed,
+//! written and (by default) `fsync`ed at least every [`BagOptions::flush_interval`] (1 s),
+//! also when no further message arrives ([`Recorder`] wakes up for it). A `kill -9` therefore
+//! leaves every flushed chunk readable by streaming readers (mcap's non-seeking reader, the
+//! mcap crate with `Options::IgnoreEndMagic`); readers that need the footer or
+//! `metadata.yaml` (rosbags, indexed readers, `ros2 bag`) read it after [`recover`].
+//!
+//! Compression: zstd chunks by default (single-threaded, on the writer thread). `ros2 bag
+//! record` itself writes uncompressed chunks unless a storage preset or config says otherwise
+//! ([`Compression::None`] gives the same).
+//!
 //! ```no_run
 //! use pta_walker::record::{BagOptions, BagWriter, QosProfile, Recorder, TopicSpec};
 //! # fn main() -> Result<(), pta_walker::record::RecordError> {
