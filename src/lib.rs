@@ -8,11 +8,13 @@
 //! * [`walker`]: the per-tick controller: state machine, sensor feedback, setpoint window.
 //! * [`params`]: the node's parameters, typed and validated.
 //! * [`offline`]: an open-loop walk sampled tick by tick (the `plan` command).
+//! * [`record`]: rosbag2 (MCAP) recording, off the control thread.
 
 pub mod frames;
 pub mod gait;
 pub mod offline;
 pub mod params;
+pub mod record;
 pub mod robot;
 pub mod walker;
 pub mod zmp;

@@ -3,6 +3,8 @@
 //! so it checks the crate's kinematics rather than repeating them.
 #![allow(dead_code)]
 
+pub mod cdr;
+
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
