@@ -1,0 +1,112 @@
+"""Matplotlib figures of a recorded run (a trace .npz from run_open_loop.py --trace, or the
+dict of Recorder.arrays()): the measured ZMP over the support polygons (as the paper's Fig. 10
+and 12) and time series of the joints, the feet and the ZMP."""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Polygon  # noqa: E402
+
+FOOT_COLOURS = {"left": "tab:blue", "right": "tab:red"}
+
+
+def _sides(tr):
+    return [str(s) for s in tr["sides"]]
+
+
+def footprints(tr):
+    """(side, rectangle) for the middle sample of every loaded interval of every foot."""
+    out = []
+    loaded = tr["loaded_sensor_t"]
+    rects = tr["sole_rects"]
+    for k, s in enumerate(_sides(tr)):
+        on = loaded[:, k].astype(bool)
+        i = 0
+        n = len(on)
+        while i < n:
+            if on[i]:
+                j = i
+                while j < n and on[j]:
+                    j += 1
+                out.append((s, rects[(i + j - 1) // 2, k]))
+                i = j
+            else:
+                i += 1
+    return out
+
+
+def zmp_figure(tr, path, title=None):
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    for s, rect in footprints(tr):
+        ax.add_patch(Polygon(rect, closed=True, fill=True, alpha=0.12, color=FOOT_COLOURS.get(s, "grey")))
+        ax.add_patch(Polygon(rect, closed=True, fill=False, lw=1.0, color=FOOT_COLOURS.get(s, "grey")))
+    z = tr["zmp"]
+    m = tr["zmp_margin"]
+    ok = np.isfinite(z[:, 0])
+    ax.plot(z[ok, 0], z[ok, 1], "-", color="black", lw=1.0, label="measured ZMP (sensors)")
+    out = ok & np.isfinite(m) & (m < 0)
+    if out.any():
+        ax.plot(z[out, 0], z[out, 1], "x", color="crimson", ms=4, label="ZMP outside support")
+    com = tr["com_sensor_t"]
+    ax.plot(com[:, 0], com[:, 1], "--", color="tab:green", lw=0.9, label="CoM ground projection")
+    for s in _sides(tr):
+        ax.plot([], [], color=FOOT_COLOURS.get(s, "grey"), lw=6, alpha=0.3, label=f"{s} sole (loaded)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="upper left", fontsize=8, ncol=2)
+    ax.autoscale_view()
+    ax.set_title(title or f"ZMP over the support polygons: {tr['scenario']}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+
+
+def timeseries_figure(tr, path, joints=None, title=None):
+    t = tr["t"]
+    names = [str(n) for n in tr["joint_names"]]
+    joints = joints or [n for n in names if n.startswith("l_")]
+    fig, axes = plt.subplots(4, 1, figsize=(10, 10), sharex=True)
+    ax = axes[0]
+    for n in joints:
+        i = names.index(n)
+        line, = ax.plot(t, tr["q"][:, i], lw=1.0, label=n)
+        ax.plot(t, tr["qref"][:, i], "--", lw=0.8, color=line.get_color())
+    ax.set_ylabel("joint (rad)\nsolid: measured\ndashed: reference")
+    ax.legend(fontsize=7, ncol=5, loc="upper right")
+    ax = axes[1]
+    for s in _sides(tr):
+        ax.plot(t, tr[f"sole_{s}"][:, 2] * 100, color=FOOT_COLOURS.get(s), lw=1.0, label=f"{s} sole z")
+    ax.set_ylabel("sole height (cm)")
+    ax.legend(fontsize=8)
+    ax = axes[2]
+    for s in _sides(tr):
+        ax.plot(t, tr[f"fn_{s}"], color=FOOT_COLOURS.get(s), lw=1.0, label=f"{s} normal force")
+    if "weight_n" in tr:
+        ax.axhline(float(tr["weight_n"]), color="grey", lw=0.7, ls=":", label="weight")
+    ax.set_ylabel("force (N)")
+    ax.legend(fontsize=8)
+    ax = axes[3]
+    st = tr["sensor_t"]
+    ax.plot(st, tr["zmp"][:, 0], lw=1.0, label="ZMP x")
+    ax.plot(st, tr["zmp"][:, 1], lw=1.0, label="ZMP y")
+    ax.plot(st, tr["com_sensor_t"][:, 0], ":", lw=0.9, label="CoM x")
+    ax.plot(st, tr["com_sensor_t"][:, 1], ":", lw=0.9, label="CoM y")
+    ax.plot(st, tr["zmp_margin"], lw=1.0, color="black", label="ZMP margin")
+    ax.set_ylabel("m")
+    ax.set_xlabel("sim time (s)")
+    ax.legend(fontsize=8, ncol=5)
+    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    for a in axes:
+        a.grid(True, lw=0.3)
+        if np.isfinite(ft):
+            a.axvline(ft, color="crimson", lw=1.0)
+    axes[0].set_title(title or f"run: {tr['scenario']}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

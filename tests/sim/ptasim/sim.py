@@ -1,0 +1,220 @@
+"""The simulation loop: physics, servos fed by the follower, sensors, contact state, fall
+detection and recording. It does not know where trajectories come from: call `submit(window)`
+whenever one arrives (a CSV player, a ROS subscription, a test) and `step()` to advance."""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from . import geometry, model, report, settings
+from .follower import Follower, Window
+from .scenario import Scenario
+from .sensors import FootContact, FootReading, SensorModel, foot_contacts
+
+
+class Simulation:
+    def __init__(self, scenario: Scenario, initial_joints: dict | np.ndarray | None = None,
+                 urdf_path: str | Path = model.DEFAULT_URDF, duration_s: float | None = None,
+                 fixed_base_height: float | None = None):
+        """`duration_s`: walk time after settling (default: the scenario's run.duration_s)."""
+        self.scenario = scenario
+        self.duration_s = scenario.duration_s if duration_s is None else float(duration_s)
+        self.fixed_base_height = fixed_base_height
+        self.sm = model.build(scenario.terrain, scenario.overrides, urdf_path, fixed_base_height)
+        self.cfg = self.sm.settings
+        self.m = self.sm.model
+        self.d = mujoco.MjData(self.m)
+        joints = scenario.start_joints if initial_joints is None else initial_joints
+        q0 = model.set_standing(self.sm, self.d, joints, xy=scenario.start_xy)
+        self.follower = Follower(self.sm.joint_names, q0)
+        sc = self.cfg["sensors"]
+        self.sensor_model = SensorModel(self.sm, sc["noise_sigma_n"], scenario.seed)
+        self.sensor_period = 1.0 / sc["rate_hz"]
+        self._next_sensor_t = 0.0
+        self.sides = list(self.sm.feet)
+        w = self.sm.weight_n
+        cs = self.cfg["contact_state"]
+        self._on_n, self._off_n = cs["on_fraction"] * w, cs["off_fraction"] * w
+        self.loaded = {s: False for s in self.sides}
+        self.readings: dict[str, FootReading] | None = None
+        self.readings_stamp: float | None = None
+        self.contacts: dict[str, FootContact] = {}
+        self.fell = False
+        self.fall_time: float | None = None
+        self.fall_reason: str | None = None
+        self.stopped_reason: str | None = None
+        fall = self.cfg["fall"]
+        self._min_h, self._cos_tilt = fall["min_base_height_m"], np.cos(fall["max_tilt_rad"])
+        act_limit = self.m.actuator_forcerange[self.sm.actuator_ids, 1]
+        self._sat_limit = 0.999 * act_limit
+        self._kv_over_kp = self.cfg["servo"]["kv"] / self.cfg["servo"]["kp"]
+        self._foot_geoms = {g for f in self.sm.feet.values() for g in f.geoms}
+        self._ground = set(int(g) for g in self.sm.ground_geoms)
+        self._refresh_contacts()
+        # Feet placed on the ground at the start count as loaded (settling is not a touchdown).
+        self.loaded = {s: self.contacts[s].touching for s in self.sides}
+        self.rec = report.Recorder(self)
+        self._wall = 0.0
+
+    # ---- inputs ----------------------------------------------------------------------------
+    @property
+    def t(self) -> float:
+        return float(self.d.time)
+
+    def submit(self, window: Window):
+        """Hand a trajectory window to the follower (raises follower.TrajectoryError)."""
+        self.follower.receive(window, self.t)
+
+    # ---- stepping --------------------------------------------------------------------------
+    def _refresh_contacts(self):
+        self.contacts = foot_contacts(self.sm, self.d)
+        for s, c in self.contacts.items():
+            if self.loaded[s]:
+                self.loaded[s] = c.normal_force > self._off_n
+            else:
+                self.loaded[s] = c.normal_force > self._on_n
+
+    def _nonfoot_ground_contact(self) -> bool:
+        ncon = self.d.ncon
+        if ncon == 0:
+            return False
+        for g1, g2 in self.d.contact.geom[:ncon].tolist():
+            if g1 in self._ground and g2 not in self._foot_geoms and g2 not in self._ground:
+                return True
+            if g2 in self._ground and g1 not in self._foot_geoms and g1 not in self._ground:
+                return True
+        return False
+
+    def step(self, n: int = 1):
+        """Advance n physics steps. Each step: sample the follower at the current time, command
+        the servos, integrate; then the contact state, sensors, fall check and recording refer
+        to the state at the start of the step (that is what MuJoCo's contact data describe)."""
+        m, d, sm = self.m, self.d, self.sm
+        w0 = _time.perf_counter()
+        for _ in range(n):
+            t0 = d.time
+            q = d.qpos[sm.qpos_adr].copy()
+            qd = d.qvel[sm.dof_adr].copy()
+            qref, vref = self.follower.sample(t0)
+            d.ctrl[sm.actuator_ids] = qref + self._kv_over_kp * vref
+            mujoco.mj_step(m, d)
+            # after mj_step, kinematics and contacts are those of the state at t0
+            self._refresh_contacts()
+            sensor_due = t0 + 1e-9 >= self._next_sensor_t
+            if sensor_due:
+                self.readings = self.sensor_model.read(self.contacts)
+                self.readings_stamp = t0
+                self._next_sensor_t += self.sensor_period
+            base_z = d.xpos[sm.base_body, 2]
+            cos_tilt = d.xmat[sm.base_body, 8]
+            force = d.actuator_force[sm.actuator_ids]
+            self.rec.log_step(t0, q, qd, qref, vref, base_z, cos_tilt,
+                              np.abs(force) >= self._sat_limit, self._nonfoot_ground_contact())
+            if sensor_due:
+                self.rec.log_sensors(t0)
+            if not self.fell:
+                reason = None
+                if base_z < self._min_h:
+                    reason = f"base height {base_z:.3f} m < {self._min_h} m"
+                elif cos_tilt < self._cos_tilt:
+                    reason = (f"trunk tilt {np.degrees(np.arccos(np.clip(cos_tilt, -1, 1))):.1f} deg "
+                              f"> {np.degrees(np.arccos(self._cos_tilt)):.1f} deg")
+                if reason:
+                    self.fell, self.fall_time, self.fall_reason = True, t0, reason
+            if not np.all(np.isfinite(d.qpos)):
+                raise FloatingPointError(f"simulation diverged at t = {t0:.3f} s")
+        self._wall += _time.perf_counter() - w0
+
+    def done(self) -> bool:
+        """True once the run should stop: fall (+ grace), step count reached, or duration."""
+        if self.fell and self.t >= self.fall_time + self.cfg["fall"]["stop_after_s"]:
+            self.stopped_reason = "fell"
+            return True
+        lim = self.scenario.stop_after_steps
+        if lim is not None and self.rec.touchdown_count() >= lim:
+            self.stopped_reason = "stop_after_steps"
+            return True
+        if self.t >= self.scenario.settle_s + self.duration_s - 1e-9:
+            self.stopped_reason = "duration"
+            return True
+        return False
+
+    # ---- measurements available to a driver ----------------------------------------------
+    def joint_state(self):
+        d, sm = self.d, self.sm
+        return (list(sm.joint_names), d.qpos[sm.qpos_adr].copy(), d.qvel[sm.dof_adr].copy(),
+                d.actuator_force[sm.actuator_ids].copy())
+
+    def sole_rectangle_world(self, side: str) -> list[tuple[float, float]]:
+        """xy corners (world) of the bottom face of the sole box, counter-clockwise from above
+        for a foot that is roughly upright."""
+        f = self.sm.feet[side]
+        g = f.geoms[0]
+        r = self.d.geom_xmat[g].tolist()
+        cx, cy, cz = self.d.geom_xpos[g].tolist()
+        hx, hy, hz = f.box_half.tolist()
+        out = []
+        for sx, sy in ((1, 1), (-1, 1), (-1, -1), (1, -1)):
+            lx, ly, lz = sx * hx, sy * hy, -hz
+            out.append((cx + r[0] * lx + r[1] * ly + r[2] * lz,
+                        cy + r[3] * lx + r[4] * ly + r[5] * lz))
+        return out
+
+    def support_polygon(self) -> np.ndarray | None:
+        """Convex hull (CCW, world xy) of the sole rectangles of the loaded feet."""
+        pts = []
+        for s in self.sides:
+            if self.loaded[s]:
+                pts.extend(self.sole_rectangle_world(s))
+        if not pts:
+            return None
+        return geometry.convex_hull(pts)
+
+    def measured_zmp(self) -> np.ndarray | None:
+        """CoP of all sensor forces (latest readings), world xy."""
+        if self.readings is None:
+            return None
+        tot = mx = my = 0.0
+        xpos = self.d.site_xpos
+        for s in self.sides:
+            forces = self.readings[s].forces.tolist()
+            for f, site in zip(forces, self.sm.feet[s].sensor_sites):
+                x, y, _ = xpos[site].tolist()
+                tot += f
+                mx += f * x
+                my += f * y
+        if tot < self._on_n:
+            return None
+        return np.array([mx / tot, my / tot])
+
+    def contact_cop_world(self) -> np.ndarray | None:
+        """CoP of the true contact normal forces of both soles, world xy."""
+        tot = mx = my = 0.0
+        for s, c in self.contacts.items():
+            if c.normal_force > 0 and c.touching and math.isfinite(c.cop_sole[0]):
+                f = self.sm.feet[s]
+                r = self.d.site_xmat[f.sole_site].tolist()
+                ox, oy, _ = self.d.site_xpos[f.sole_site].tolist()
+                u, v = c.cop_sole.tolist()
+                fn = float(c.normal_force)
+                tot += fn
+                mx += fn * (ox + r[0] * u + r[1] * v)
+                my += fn * (oy + r[3] * u + r[4] * v)
+        if tot < self._on_n:
+            return None
+        return np.array([mx / tot, my / tot])
+
+    def com_xy(self) -> np.ndarray:
+        return self.d.subtree_com[self.sm.base_body][:2].copy()
+
+    def report(self, extra: dict | None = None) -> dict:
+        return report.build_report(self, extra or {})
+
+    @property
+    def wall_time_s(self) -> float:
+        return self._wall
