@@ -26,13 +26,21 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 
+class BadInput(Exception):
+    pass
+
+
 def _load_trace(path):
     import numpy as np
     try:
         with np.load(path, allow_pickle=False) as z:
-            return {k: z[k] for k in z.files}
+            tr = {k: z[k] for k in z.files}
     except (OSError, ValueError) as exc:
-        raise SystemExit(f"error: {path}: not a readable trace: {exc}")
+        raise BadInput(f"{path}: not a readable trace: {exc}") from None
+    missing = [k for k in ("qpos", "sensor_t", "terrain", "scenario") if k not in tr]
+    if missing:
+        raise BadInput(f"{path}: not a trace from run_open_loop.py --trace (missing {missing})")
+    return tr
 
 
 def _camera(mujoco, kind, body, distance):
@@ -60,9 +68,9 @@ def render(tr, args):
     qpos = tr["qpos"]
     st = tr["sensor_t"]
     if len(qpos) == 0:
-        raise SystemExit("error: the trace holds no frames")
+        raise BadInput("the trace holds no frames")
     if qpos.shape[1] != m.nq:
-        raise SystemExit(f"error: trace qpos has {qpos.shape[1]} values, the model {m.nq}")
+        raise BadInput(f"trace qpos has {qpos.shape[1]} values, the model {m.nq}")
     W, H = args.width, args.height
     renderer = mujoco.Renderer(m, H, W)
     opt = mujoco.MjvOption()
@@ -142,7 +150,11 @@ def main(argv=None) -> int:
         ap.error("nothing to do: give --strip, --gif, --mp4 and/or --plots")
     if args.frames < 1 or args.fps <= 0 or args.speed <= 0 or args.max_frames < 1:
         ap.error("--frames, --fps, --speed and --max-frames must be positive")
-    tr = _load_trace(args.trace)
+    try:
+        tr = _load_trace(args.trace)
+    except BadInput as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     written = []
     if args.plots:
         from ptasim import plots
@@ -155,15 +167,15 @@ def main(argv=None) -> int:
         os.environ.setdefault("MUJOCO_GL", "egl")
         try:
             written += render(tr, args)
-        except SystemExit:
-            raise
+        except BadInput as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         except Exception as exc:
             if os.environ.get("MUJOCO_GL") == "egl" and not os.environ.get("_PTASIM_RENDER_RETRY"):
                 print(f"note: EGL rendering failed ({exc}); retrying with osmesa", file=sys.stderr)
                 env = dict(os.environ, MUJOCO_GL="osmesa", PYOPENGL_PLATFORM="osmesa",
                            _PTASIM_RENDER_RETRY="1")
-                argv2 = [a for a in (argv if argv is not None else sys.argv[1:])
-                         if True]
+                argv2 = list(argv if argv is not None else sys.argv[1:])
                 # re-run only the rendering part in a fresh process (GL backends cannot switch)
                 if args.plots:
                     i = argv2.index("--plots")

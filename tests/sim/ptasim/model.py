@@ -102,6 +102,9 @@ def _add_world(spec: mujoco.MjSpec, terrain: list[dict]):
                      rgb1=[0.82, 0.84, 0.86], rgb2=[0.66, 0.69, 0.72])
     spec.add_material(name="floor", textures=["", "grid"], texrepeat=[20, 20], texuniform=True)
     spec.add_material(name="terrain", rgba=[0.62, 0.45, 0.28, 1.0])
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=256,
+                     rgb1=[0.55, 0.70, 0.88], rgb2=[0.95, 0.97, 1.0])
     wb = spec.worldbody
     wb.add_geom(name=FLOOR_NAME, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.05],
                 material="floor", group=GROUND_GROUP)

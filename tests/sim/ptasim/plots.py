@@ -40,9 +40,9 @@ def footprints(tr):
 
 
 def zmp_figure(tr, path, title=None):
-    fig, ax = plt.subplots(figsize=(10, 4.2))
+    fig, ax = plt.subplots(figsize=(10, 5.0))
     for s, rect in footprints(tr):
-        ax.add_patch(Polygon(rect, closed=True, fill=True, alpha=0.12, color=FOOT_COLOURS.get(s, "grey")))
+        ax.add_patch(Polygon(rect, closed=True, fill=True, alpha=0.07, color=FOOT_COLOURS.get(s, "grey")))
         ax.add_patch(Polygon(rect, closed=True, fill=False, lw=1.0, color=FOOT_COLOURS.get(s, "grey")))
     z = tr["zmp"]
     m = tr["zmp_margin"]
@@ -59,7 +59,7 @@ def zmp_figure(tr, path, title=None):
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(True, lw=0.3)
-    ax.legend(loc="upper left", fontsize=8, ncol=2)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, ncol=3, frameon=False)
     ax.autoscale_view()
     ax.set_title(title or f"ZMP over the support polygons: {tr['scenario']}")
     fig.tight_layout()

@@ -234,6 +234,12 @@ def from_dict(raw, source: str = "<dict>") -> Scenario:
     if off >= on:
         raise ScenarioError(f"{source}: contact_state.off_fraction ({off}) must be below "
                             f"on_fraction ({on})")
+    names = set()
+    for i, box in enumerate(v.get("terrain", [])):
+        nm = box.get("name") or f"terrain_{i}"
+        if nm in names or nm == "floor":
+            raise ScenarioError(f"{source}: terrain[{i}].name: '{nm}' is used twice (or is 'floor')")
+        names.add(nm)
     run = v["run"]
     start = v.get("start", {})
     return Scenario(

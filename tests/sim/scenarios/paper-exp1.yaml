@@ -1,0 +1,20 @@
+# Paper section 5.1.1 (Fig. 11, Table 2): the ground rises by 1 cm about 6 cm ahead of the start.
+# "Start" = the robot's initial sole centres at x = 0, so the toes (x = +0.05) are 1 cm short of
+# the edge. The raised floor is one box from x = 0.06 to 2.06 m, 1 m wide, 1 cm high: the first
+# swing foot that reaches past x = 0.06 lands on it early (higher ground), partially if its heel
+# is still behind the edge.
+name: paper-exp1
+description: 1 cm rise 6 cm ahead of the start (paper 5.1.1), Ts = 5 s, Ls = 10 cm.
+terrain:
+  - name: rise_1cm
+    pos: [1.06, 0.0, 0.005]    # centre: x from 0.06 to 2.06, y from -0.5 to 0.5, z from 0 to 0.01
+    size: [2.0, 1.0, 0.01]
+node_parameters:               # provisional names (see flat.yaml)
+  gait.ts: 5.0                 # single-support time Ts, s
+  gait.ls: 0.10                # step length Ls, m
+command:
+  steps: 6
+run:
+  duration_s: 90.0
+  settle_s: 1.0
+seed: 1

@@ -1,0 +1,129 @@
+"""Scenario files: the shipped ones load; bad ones fail with the file and the key named."""
+
+import pytest
+import yaml
+
+from ptasim import csvplan, model, scenario, urdf_info
+
+SHIPPED = ["flat", "paper-exp1", "paper-exp2", "fast-flat"]
+
+
+def test_shipped_scenarios_load_and_build():
+    assert set(SHIPPED) <= set(scenario.available())
+    for name in scenario.available():
+        sc = scenario.load(name)
+        assert sc.name == name and sc.path.name == f"{name}.yaml"
+        sm = model.build(sc.terrain, sc.overrides)
+        assert len(sm.ground_geoms) == 1 + len(sc.terrain)
+
+
+def test_paper_terrains():
+    e1 = scenario.load("paper-exp1")
+    (rise,) = e1.terrain
+    assert rise["pos"][0] - rise["size"][0] / 2 == pytest.approx(0.06)       # edge 6 cm ahead
+    assert rise["pos"][2] + rise["size"][2] / 2 == pytest.approx(0.01)       # 1 cm high
+    assert e1.node_parameters["gait.ts"] == 5.0 and e1.node_parameters["gait.ls"] == 0.10
+    e2 = scenario.load("paper-exp2")
+    assert len(e2.terrain) >= 3
+    for b in e2.terrain:
+        assert b["size"] == pytest.approx([0.10, 0.08, 0.02])
+        assert 0.15 - 1e-9 <= b["pos"][0] - 0.05 and b["pos"][0] + 0.05 <= 0.50 + 1e-9
+    assert scenario.load("fast-flat").node_parameters["gait.ts"] == 1.0
+
+
+def write(tmp_path, name, data):
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(data) if not isinstance(data, str) else data)
+    return p
+
+
+GOOD = {"name": "x", "run": {"duration_s": 5.0}}
+
+
+@pytest.mark.parametrize("patch, key", [
+    ({"terrian": []}, "terrian: unknown key"),
+    ({"run": {"duration_s": 5.0, "setle_s": 1}}, "run.setle_s: unknown key"),
+    ({"run": {"duration_s": "long"}}, "run.duration_s: expected a number"),
+    ({"run": {"duration_s": 0}}, "run.duration_s: must be > 0"),
+    ({"run": {}}, "run.duration_s: required key missing"),
+    ({"terrain": [{"pos": [0, 0], "size": [1, 1, 1]}]}, "terrain[0].pos: expected a list of 3 numbers"),
+    ({"terrain": [{"pos": [0, 0, 0], "size": [1, -1, 1]}]}, "terrain[0].size[1]: must be > 0"),
+    ({"terrain": [{"pos": [0, 0, 0]}]}, "terrain[0].size: required key missing"),
+    ({"terrain": [{"name": "a", "pos": [0, 0, 0], "size": [1, 1, 1]},
+                  {"name": "a", "pos": [0, 0, 0], "size": [1, 1, 1]}]}, "terrain[1].name"),
+    ({"command": {"forward_speed_mps": 0.1, "steps": 3}}, "command: exactly one of"),
+    ({"command": {"steps": 2.5}}, "command.steps: expected an integer"),
+    ({"contact": {"solref": [0.0005, 1.0]}}, "contact.solref: time constant"),
+    ({"contact": {"cone": "round"}}, "contact.cone: must be one of"),
+    ({"servo": {"kp": True}}, "servo.kp: expected a number"),
+    ({"sensors": {"noise_sigma_n": -1}}, "sensors.noise_sigma_n: must be >= 0"),
+    ({"node_parameters": [1, 2]}, "node_parameters: expected a mapping"),
+    ({"seed": "one"}, "seed: expected an integer"),
+    ({"contact_state": {"on_fraction": 0.01, "off_fraction": 0.02}}, "off_fraction"),
+])
+def test_bad_scenarios_name_file_and_key(tmp_path, patch, key):
+    data = dict(GOOD)
+    data.update(patch)
+    p = write(tmp_path, "x", data)
+    with pytest.raises(scenario.ScenarioError) as ei:
+        scenario.load(str(p))
+    msg = str(ei.value)
+    assert str(p) in msg
+    assert key in msg
+
+
+def test_name_must_match_file_and_yaml_must_parse(tmp_path):
+    p = write(tmp_path, "y", GOOD)
+    with pytest.raises(scenario.ScenarioError, match="does not match the file name"):
+        scenario.load(str(p))
+    p = write(tmp_path, "z", "name: z\nrun: {duration_s: [1,\n")
+    with pytest.raises(scenario.ScenarioError, match="not valid YAML"):
+        scenario.load(str(p))
+    p = write(tmp_path, "w", "- a\n- b\n")
+    with pytest.raises(scenario.ScenarioError, match="top level must be a mapping"):
+        scenario.load(str(p))
+
+
+def test_unknown_scenario_lists_available():
+    with pytest.raises(scenario.ScenarioError) as ei:
+        scenario.load("nope")
+    assert "unknown scenario 'nope'" in str(ei.value) and "paper-exp1" in str(ei.value)
+
+
+def test_free_form_node_parameters_pass_through(tmp_path):
+    data = dict(GOOD, node_parameters={"gait.ts": 2.0, "sensors.left_frames": ["a", "b", "c"]})
+    sc = scenario.load(str(write(tmp_path, "x", data)))
+    assert sc.node_parameters == {"gait.ts": 2.0, "sensors.left_frames": ["a", "b", "c"]}
+
+
+NAMES = [j.name for j in urdf_info.load(model.DEFAULT_URDF).actuated]
+
+
+@pytest.mark.parametrize("text, match", [
+    ("", "empty file"),
+    ("x,y\n1,2\n", "no 't' column"),
+    ("t," + ",".join(NAMES[:-1]) + "\n0" + ",0" * 9 + "\n", "missing joint columns"),
+    ("t," + ",".join(NAMES) + "\n0" + ",0" * 10 + "\n0.01" + ",0" * 9 + ",abc\n", ":3: column 'r_ankle_roll': not a number"),
+    ("t," + ",".join(NAMES) + "\n0" + ",0" * 10 + "\n0" + ",0" * 10 + "\n", ":3: t must increase strictly"),
+    ("t," + ",".join(NAMES) + "\n0" + ",0" * 10 + "\n", "at least 2 data rows"),
+    ("t," + ",".join(NAMES) + "\n0" + ",0" * 10 + "\n0.1,0\n", ":3: 2 fields"),
+])
+def test_plan_csv_errors(tmp_path, text, match):
+    p = tmp_path / "p.csv"
+    p.write_text(text)
+    with pytest.raises(csvplan.PlanError, match=match):
+        csvplan.load(p, NAMES)
+
+
+def test_plan_windows(tmp_path):
+    import numpy as np
+    t = np.arange(0, 1.0001, 0.01)
+    q = np.outer(np.sin(t), np.ones(len(NAMES)))
+    csvplan.write(tmp_path / "p.csv", t, NAMES, q)
+    plan = csvplan.load(tmp_path / "p.csv", NAMES)
+    w = plan.window(10, 5, stamp=3.0)
+    assert w.stamp == 3.0 and list(w.joint_names) == NAMES
+    assert [round(p.time_from_start, 9) for p in w.points] == [0.0, 0.01, 0.02, 0.03, 0.04]
+    assert w.points[0].positions[0] == pytest.approx(np.sin(0.1), abs=1e-8)
+    assert w.points[0].velocities[0] == pytest.approx(np.cos(0.1), abs=1e-3)
+    assert len(plan.window(len(t) - 2, 5, 0.0).points) == 2
