@@ -8,6 +8,8 @@ the real planner exists. Not a gait generator: joint-space profiles that keep bo
   march   crouch + weight shift onto one foot (sway), lift the other foot by folding its leg,
           put it down with zero velocity, shift back; alternating feet. Every profile is a
           cubic Hermite (smoothstep) with zero velocity at both ends.
+  walk    a quasi-static forward walk through leg IK (ptasim/testgait.py): pelvis moves in
+          double support only, swing foot in single support only. A fixture, not the PTA.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from ptasim import csvplan, model, urdf_info  # noqa: E402
+from ptasim import csvplan, model, testgait, urdf_info  # noqa: E402
 
 
 def crouch(names, a):
@@ -99,22 +101,42 @@ def make(mode, names, t, a, amp, freq, lift, shift):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("mode", choices=["crouch", "sway", "sine", "march"])
+    ap.add_argument("mode", choices=["crouch", "sway", "sine", "march", "walk"])
     ap.add_argument("--out", required=True, help="CSV file to write")
     ap.add_argument("--duration", type=float, default=10.0, help="s (default 10)")
     ap.add_argument("--rate", type=float, default=100.0, help="control ticks per second (default 100)")
-    ap.add_argument("--crouch", type=float, default=0.3, help="crouch angle a, rad (default 0.3)")
+    ap.add_argument("--crouch", type=float, help="crouch angle a, rad (default 0.3; walk 0.4)")
     ap.add_argument("--amp", type=float, default=0.1, help="sine/sway amplitude, rad (default 0.1)")
     ap.add_argument("--freq", type=float, default=0.5, help="sine/sway frequency, Hz (default 0.5)")
     ap.add_argument("--lift", type=float, default=0.015, help="march: foot lift, m (default 0.015)")
     ap.add_argument("--shift", type=float, default=0.3, help="march: roll for the weight shift, rad")
+    ap.add_argument("--steps", type=int, default=4, help="walk: number of steps (default 4)")
+    ap.add_argument("--stride", type=float, default=0.05, help="walk: foot lands this far ahead "
+                    "of the stance foot, m (default 0.05)")
+    ap.add_argument("--t-single", type=float, default=2.0, help="walk: single support, s (default 2)")
+    ap.add_argument("--t-double", type=float, default=1.5, help="walk: double support, s (default 1.5)")
+    ap.add_argument("--pelvis-shift", type=float, default=0.045,
+                    help="walk: lateral pelvis offset in single support, m (default 0.045)")
+    ap.add_argument("--foot-y", type=float, default=0.045,
+                    help="walk: soles at y = +-FOOT_Y, m (default 0.045)")
     ap.add_argument("--urdf", default=str(model.DEFAULT_URDF))
     args = ap.parse_args(argv)
+    args.crouch_set = args.crouch is not None
+    if args.crouch is None:
+        args.crouch = 0.3
     if args.duration <= 0 or args.rate <= 0:
         ap.error("--duration and --rate must be > 0")
-    names = [j.name for j in urdf_info.load(args.urdf).actuated]
-    t = np.arange(0.0, args.duration + 1e-9, 1.0 / args.rate)
-    Q = make(args.mode, names, t, args.crouch, args.amp, args.freq, args.lift, args.shift)
+    info = urdf_info.load(args.urdf)
+    names = [j.name for j in info.actuated]
+    if args.mode == "walk":
+        t, Q, _ = testgait.walk(info, names, steps=args.steps, stride=args.stride, lift=args.lift,
+                                t_single=args.t_single, t_double=args.t_double,
+                                shift=args.pelvis_shift, crouch=args.crouch if args.crouch_set else 0.4,
+                                foot_y=args.foot_y, rate=args.rate)
+        args.duration = float(t[-1])
+    else:
+        t = np.arange(0.0, args.duration + 1e-9, 1.0 / args.rate)
+        Q = make(args.mode, names, t, args.crouch, args.amp, args.freq, args.lift, args.shift)
     csvplan.write(args.out, t, names, Q, phase=args.mode)
     print(f"wrote {args.out}: {len(t)} rows, {args.mode}, {args.duration} s at {args.rate} Hz")
 

@@ -96,6 +96,10 @@ def test_contact_settings_applied_to_every_collision_geom(sm):
         assert list(m.geom_solref[g]) == pytest.approx(c["solref"])
         assert list(m.geom_friction[g]) == pytest.approx(c["friction"])
         assert m.geom_condim[g] == c["condim"]
+    for g in sm.ground_geoms:
+        assert m.geom_margin[g] == c["margin"]
+    for g in sm.robot_geoms:
+        assert m.geom_margin[g] == 0.0
 
 
 def test_overrides_and_bad_settings():

@@ -127,3 +127,24 @@ def test_plan_windows(tmp_path):
     assert w.points[0].positions[0] == pytest.approx(np.sin(0.1), abs=1e-8)
     assert w.points[0].velocities[0] == pytest.approx(np.cos(0.1), abs=1e-3)
     assert len(plan.window(len(t) - 2, 5, 0.0).points) == 2
+
+
+def test_terrain_under_the_start_pose_is_refused(tmp_path):
+    from ptasim.model import ModelError
+    from ptasim.sim import Simulation
+    data = dict(GOOD, terrain=[{"name": "under", "pos": [0.0, 0.05, 0.005], "size": [0.3, 0.3, 0.01]}])
+    sc = scenario.load(str(write(tmp_path, "x", data)))
+    with pytest.raises(ModelError, match="start pose touches 'under'"):
+        Simulation(sc)
+
+
+def test_contact_override_reaches_the_report(tmp_path):
+    from ptasim.sim import Simulation
+    data = dict(GOOD, contact={"solref": [0.02, 1.0]}, servo={"kp": 30.0})
+    sim = Simulation(scenario.load(str(write(tmp_path, "x", data))))
+    sim.step(10)
+    rep = sim.report()
+    assert rep["contact_settings"]["solref"] == [0.02, 1.0]
+    assert rep["contact_settings"]["friction"] == [1.0, 0.005, 0.0001]   # the rest: defaults
+    assert rep["servo_settings"]["kp"] == 30.0
+    assert sim.m.actuator_gainprm[0, 0] == 30.0

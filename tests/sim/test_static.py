@@ -22,6 +22,9 @@ def test_stands_10_s_in_a_crouch(flat, tmp_path):
     # the base does not drift or sink
     drift = np.abs(a["base_pos"][-1] - a["base_pos"][1000])
     assert drift.max() < 1e-3
+    # the soles rest on the floor's surface, z = 0 (the ground's contact skin is compensated)
+    for s in ("left", "right"):
+        assert abs(a[f"sole_{s}"][-1, 2]) < 1e-4
     # all sensor forces together carry the weight
     total = a["forces"][-100:].sum(axis=1)
     weight = sim.sm.weight_n

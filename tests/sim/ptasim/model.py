@@ -22,6 +22,7 @@ DEFAULT_URDF = REPO_ROOT / "urdf" / "dany_walker.urdf"
 
 FLOOR_NAME = "floor"
 GROUND_GROUP = 2        # floor + terrain render in group 2, robot visuals in 1, robot collision in 0
+HIDDEN_GROUP = 3        # the ground's collision geoms (not rendered by default)
 
 
 class ModelError(ValueError):
@@ -96,7 +97,7 @@ def _urdf_text_for_mujoco(path: Path) -> str:
     return ET.tostring(robot, encoding="unicode")
 
 
-def _add_world(spec: mujoco.MjSpec, terrain: list[dict]):
+def _add_world(spec: mujoco.MjSpec, terrain: list[dict], margin: float = 0.0):
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
                      rgb1=[0.82, 0.84, 0.86], rgb2=[0.66, 0.69, 0.72])
@@ -106,13 +107,26 @@ def _add_world(spec: mujoco.MjSpec, terrain: list[dict]):
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=256,
                      rgb1=[0.55, 0.70, 0.88], rgb2=[0.95, 0.97, 1.0])
     wb = spec.worldbody
-    wb.add_geom(name=FLOOR_NAME, type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.05],
-                material="floor", group=GROUND_GROUP)
+    # Ground geoms carry the contact margin, which MuJoCo treats as a skin of that thickness:
+    # their collision geoms are built that much smaller (the floor that much lower) so that the
+    # contact surfaces are exactly where the scenario puts them. The collision geoms are hidden
+    # (group 3); visual twins at the true size (group 2, no collisions) are what renders show.
+    def ground(name, gtype, size, pos, euler, material, shrink):
+        wb.add_geom(name=name, type=gtype, size=shrink(size), pos=pos if gtype != mujoco.mjtGeom.mjGEOM_PLANE
+                    else [pos[0], pos[1], pos[2] - margin], euler=euler, group=HIDDEN_GROUP,
+                    rgba=[0.5, 0.5, 0.5, 0.3])
+        wb.add_geom(name=f"{name}_visual", type=gtype, size=size, pos=pos, euler=euler,
+                    material=material, group=GROUND_GROUP, contype=0, conaffinity=0)
+
+    ground(FLOOR_NAME, mujoco.mjtGeom.mjGEOM_PLANE, [5, 5, 0.05], [0, 0, 0], [0, 0, 0], "floor",
+           lambda sz: sz)
     for i, box in enumerate(terrain):
-        half = [s / 2.0 for s in box["size"]]
-        wb.add_geom(name=box.get("name") or f"terrain_{i}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                    size=half, pos=list(box["pos"]), euler=[0, 0, box.get("yaw_rad", 0.0)],
-                    material="terrain", group=GROUND_GROUP)
+        half = [v / 2.0 for v in box["size"]]
+        if min(half) <= margin:
+            raise ModelError(f"terrain box {i}: size {box['size']} is not larger than twice the "
+                             f"contact margin ({margin} m)")
+        ground(box.get("name") or f"terrain_{i}", mujoco.mjtGeom.mjGEOM_BOX, half, list(box["pos"]),
+               [0, 0, box.get("yaw_rad", 0.0)], "terrain", lambda sz: [v - margin for v in sz])
     wb.add_light(name="sun", pos=[0, -1, 3], dir=[0, 0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
                  diffuse=[0.7, 0.7, 0.7], specular=[0.1, 0.1, 0.1], castshadow=True)
     wb.add_light(name="fill", pos=[1, 1, 2], dir=[-0.3, -0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
@@ -207,7 +221,7 @@ def build(terrain: list[dict] | None = None, overrides: dict | None = None,
         body.add_site(name=fname, pos=[0, 0, 0], size=[0.004 if is_sensor else 0.002, 0, 0],
                       rgba=[0.1, 0.55, 0.9, 1] if is_sensor else [0.9, 0.1, 0.1, 1], group=3)
 
-    _add_world(spec, terrain)
+    _add_world(spec, terrain, float(cfg["contact"]["margin"]))
 
     # Contact model on every collision geom (robot and ground alike).
     c = cfg["contact"]
@@ -217,6 +231,8 @@ def build(terrain: list[dict] | None = None, overrides: dict | None = None,
             g.solimp = list(c["solimp"])
             g.friction = list(c["friction"])
             g.condim = int(c["condim"])
+            if g.parent.name == "world":
+                g.margin = float(c["margin"])
 
     excluded = _bracket_exclusions(spec, root)
     for a, b in excluded:

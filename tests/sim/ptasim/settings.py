@@ -35,6 +35,15 @@ CONTACT = {
     "condim": 3,
     # Friction cone: "pyramidal" (MuJoCo default) or "elliptic".
     "cone": "pyramidal",
+    # Contact margin of the ground geoms (floor, terrain), m. MuJoCo 4 treats a margin as a skin
+    # that carries contact force (geom gap no longer cancels it), so the ground geoms are built
+    # smaller by the margin (floor lower, boxes shrunk): the contact surfaces stay exactly where
+    # the scenario says. Why a margin at all: without it a sole resting on a terrain box's edge
+    # chatters at several hundred Hz, because MuJoCo's box-box test returns one or the other
+    # end of the edge depending on a 0.01 deg roll and the load jumps between them; with a
+    # 3 mm skin both ends stay in the contact set (load std on an edge: 2-3 N -> 0.02 N). In
+    # effect the terrain boxes get edges rounded with a 3 mm radius, like real wooden blocks.
+    "margin": 0.003,
 }
 
 # Position servos, one per URDF joint (a 20 kg*cm class hobby servo; the URDF gives effort

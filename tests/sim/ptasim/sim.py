@@ -56,10 +56,25 @@ class Simulation:
         self._foot_geoms = {g for f in self.sm.feet.values() for g in f.geoms}
         self._ground = set(int(g) for g in self.sm.ground_geoms)
         self._refresh_contacts()
+        self._check_start_pose()
         # Feet placed on the ground at the start count as loaded (settling is not a touchdown).
         self.loaded = {s: self.contacts[s].touching for s in self.sides}
         self.rec = report.Recorder(self)
         self._wall = 0.0
+
+    def _check_start_pose(self):
+        """The start pose must touch the ground with the soles only (terrain boxes under the
+        start position, or a pose with a leg through the floor, are scenario errors)."""
+        m, d = self.m, self.d
+        foot = {g for f in self.sm.feet.values() for g in f.geoms}
+        for i in range(d.ncon):
+            g1, g2 = (int(x) for x in d.contact.geom[i])
+            if (g1 in foot and g2 == self.sm.ground_geoms[0]) or (g2 in foot and g1 == self.sm.ground_geoms[0]):
+                continue
+            n1 = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g1)
+            n2 = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g2)
+            raise model.ModelError(f"scenario '{self.scenario.name}': the start pose touches "
+                                   f"'{n1}' with '{n2}' (only the soles may touch the floor at the start)")
 
     # ---- inputs ----------------------------------------------------------------------------
     @property
@@ -120,10 +135,10 @@ class Simulation:
             if not self.fell:
                 reason = None
                 if base_z < self._min_h:
-                    reason = f"base height {base_z:.3f} m < {self._min_h} m"
+                    reason = f"base height {base_z:.4f} m below the {self._min_h} m limit"
                 elif cos_tilt < self._cos_tilt:
-                    reason = (f"trunk tilt {np.degrees(np.arccos(np.clip(cos_tilt, -1, 1))):.1f} deg "
-                              f"> {np.degrees(np.arccos(self._cos_tilt)):.1f} deg")
+                    reason = (f"trunk tilt {np.degrees(np.arccos(np.clip(cos_tilt, -1, 1))):.2f} deg "
+                              f"beyond the {np.degrees(np.arccos(self._cos_tilt)):.2f} deg limit")
                 if reason:
                     self.fell, self.fall_time, self.fall_reason = True, t0, reason
             if not np.all(np.isfinite(d.qpos)):
