@@ -148,3 +148,19 @@ def test_contact_override_reaches_the_report(tmp_path):
     assert rep["contact_settings"]["friction"] == [1.0, 0.005, 0.0001]   # the rest: defaults
     assert rep["servo_settings"]["kp"] == 30.0
     assert sim.m.actuator_gainprm[0, 0] == 30.0
+
+
+def test_check_scenarios_cli(tmp_path):
+    import subprocess
+    import sys
+    from pathlib import Path
+    here = Path(__file__).resolve().parent
+    r = subprocess.run([sys.executable, str(here / "check_scenarios.py")], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count("ok ") == len(scenario.available())
+    bad = write(tmp_path, "bad", {"name": "bad", "run": {"duration_s": 1}, "wind": 3})
+    r = subprocess.run([sys.executable, str(here / "check_scenarios.py"), "flat", str(bad)],
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert "wind: unknown key" in r.stderr and str(bad) in r.stderr

@@ -190,6 +190,8 @@ def build_report(sim, extra: dict) -> dict:
         per_joint[n] = {"rms_rad": _f(np.sqrt(np.mean(e ** 2))), "max_abs_rad": _f(np.max(np.abs(e))),
                         "max_speed_radps": _f(np.max(np.abs(qd))),
                         "speed_limit_radps": _f(sm.velocity_limit[i]),
+                        "over_speed_limit_fraction": _f(np.mean(np.abs(qd) > sm.velocity_limit[i]))
+                        if np.isfinite(sm.velocity_limit[i]) else None,
                         "torque_saturated_fraction": _f(np.mean(np.array(rec.sat)[upto][:, i]))
                         if len(t) else 0.0}
     st = a["sensor_t"]
@@ -215,6 +217,8 @@ def build_report(sim, extra: dict) -> dict:
         "zmp_inside_fraction": zin,
         "zmp_min_margin_m": zmin,
         "zmp_samples": zn,
+        "zmp_samples_without_support": int(np.sum(np.isnan(a["zmp_margin"][st <= t_end])))
+        if len(st) else 0,
         "contact_cop_inside_fraction": cin,
         "contact_cop_min_margin_m": cmin,
         "sensor_cop_clipped_fraction": {s: _f(np.mean(clipped[:, i])) if len(clipped) else 0.0

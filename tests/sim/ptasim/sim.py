@@ -160,6 +160,14 @@ class Simulation:
         return False
 
     # ---- measurements available to a driver ----------------------------------------------
+    def foot_pressure(self) -> dict[str, tuple[str, float, list[float]]]:
+        """Latest readings as a FootPressure message would carry them:
+        side -> (frame_id = sole frame, stamp s, forces N in the sensor-frame order)."""
+        if self.readings is None:
+            return {}
+        return {s: (self.sm.feet[s].sole_frame, float(self.readings_stamp),
+                    self.readings[s].forces.tolist()) for s in self.sides}
+
     def joint_state(self):
         d, sm = self.d, self.sm
         return (list(sm.joint_names), d.qpos[sm.qpos_adr].copy(), d.qvel[sm.dof_adr].copy(),
