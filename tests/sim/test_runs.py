@@ -117,3 +117,15 @@ def test_runs_are_deterministic(flat, tmp_path):
     r1 = openloop.run(plan, flat)[0].rec.arrays()
     r2 = openloop.run(plan, flat)[0].rec.arrays()
     assert np.array_equal(r1["q"], r2["q"]) and np.array_equal(r1["forces"], r2["forces"])
+
+
+def test_reference_beyond_joint_limits_is_reported(flat, tmp_path):
+    t = np.arange(0.0, 1.0 + 1e-9, 0.01)
+    Q = np.tile(crouch(NAMES, 0.3), (len(t), 1))
+    k = NAMES.index("l_knee")
+    Q[50:, k] = -0.2                       # the knee never bends backwards: limit is [0, 2.3]
+    csvplan.write(tmp_path / "bad.csv", t, NAMES, Q)
+    sim, extra = openloop.run(tmp_path / "bad.csv", flat, duration_s=1.0)
+    pj = sim.report(extra)["tracking_error"]["per_joint"]
+    assert pj["l_knee"]["reference_outside_limits_fraction"] > 0.05
+    assert pj["r_knee"]["reference_outside_limits_fraction"] == 0.0

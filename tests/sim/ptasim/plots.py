@@ -23,6 +23,10 @@ def footprints(tr):
     out = []
     loaded = tr["loaded_sensor_t"]
     rects = tr["sole_rects"]
+    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    if np.isfinite(ft):
+        keep = tr["sensor_t"] <= ft
+        loaded, rects = loaded[keep], rects[keep]
     for k, s in enumerate(_sides(tr)):
         on = loaded[:, k].astype(bool)
         i = 0
@@ -39,28 +43,67 @@ def footprints(tr):
     return out
 
 
+def _terrain_outlines(ax, tr):
+    """Terrain boxes (top view), clipped to the walked area so a long raised floor stays readable."""
+    import json
+    try:
+        boxes = json.loads(str(tr["terrain"])) if "terrain" in tr else []
+    except ValueError:
+        boxes = []
+    for k, b in enumerate(boxes):
+        cx, cy, cz = b["pos"]
+        sx, sy, sz = b["size"]
+        yaw = b.get("yaw_rad", 0.0)
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        corners = np.array([[cx + c * u - s_ * v, cy + s_ * u + c * v]
+                            for u, v in ((sx / 2, sy / 2), (-sx / 2, sy / 2), (-sx / 2, -sy / 2), (sx / 2, -sy / 2))])
+        ax.add_patch(Polygon(corners, closed=True, fill=True, facecolor="peru", alpha=0.18,
+                             edgecolor="saddlebrown", lw=1.0, ls="--",
+                             label=f"terrain (top {cz + sz / 2:.3f} m)" if k == 0 else None))
+
+
 def zmp_figure(tr, path, title=None):
     fig, ax = plt.subplots(figsize=(10, 5.0))
+    _terrain_outlines(ax, tr)
     for s, rect in footprints(tr):
         ax.add_patch(Polygon(rect, closed=True, fill=True, alpha=0.07, color=FOOT_COLOURS.get(s, "grey")))
         ax.add_patch(Polygon(rect, closed=True, fill=False, lw=1.0, color=FOOT_COLOURS.get(s, "grey")))
-    z = tr["zmp"]
-    m = tr["zmp_margin"]
+    z = tr["zmp"].copy()
+    m = tr["zmp_margin"].copy()
+    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    if np.isfinite(ft):                      # as in the report: up to the fall
+        after = tr["sensor_t"] > ft
+        z[after] = np.nan
+        m[after] = np.nan
     ok = np.isfinite(z[:, 0])
-    ax.plot(z[ok, 0], z[ok, 1], "-", color="black", lw=1.0, label="measured ZMP (sensors)")
+    # NaN samples (no support / unloaded) break the line instead of being bridged
+    ax.plot(z[:, 0], z[:, 1], "-", color="black", lw=1.0, label="measured ZMP (sensors)")
     out = ok & np.isfinite(m) & (m < 0)
     if out.any():
         ax.plot(z[out, 0], z[out, 1], "x", color="crimson", ms=4, label="ZMP outside support")
-    com = tr["com_sensor_t"]
+    com = tr["com_sensor_t"].copy()
+    if np.isfinite(ft):
+        com[tr["sensor_t"] > ft] = np.nan
     ax.plot(com[:, 0], com[:, 1], "--", color="tab:green", lw=0.9, label="CoM ground projection")
     for s in _sides(tr):
         ax.plot([], [], color=FOOT_COLOURS.get(s, "grey"), lw=6, alpha=0.3, label=f"{s} sole (loaded)")
+    if np.isfinite(m).any():
+        ax.text(0.01, 0.99, f"ZMP inside support: {np.mean(m[np.isfinite(m)] >= 0) * 100:.1f} % of samples, "
+                f"min margin {np.nanmin(m) * 1000:.1f} mm"
+                + (f"; fell at {ft:.2f} s (not shown after)" if np.isfinite(ft) else ""),
+                transform=ax.transAxes, va="top", fontsize=8)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
     ax.grid(True, lw=0.3)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), fontsize=8, ncol=3, frameon=False)
-    ax.autoscale_view()
+    # frame the walk (footprints, ZMP, CoM), not the whole terrain
+    pts = [r for _, r in footprints(tr)]
+    pts = np.vstack(pts + [z[ok], com[np.isfinite(com[:, 0])]])
+    lo, hi = np.nanmin(pts, axis=0), np.nanmax(pts, axis=0)
+    pad = 0.02
+    ax.set_xlim(lo[0] - pad, hi[0] + pad)
+    ax.set_ylim(lo[1] - pad, hi[1] + pad)
     ax.set_title(title or f"ZMP over the support polygons: {tr['scenario']}")
     fig.tight_layout()
     fig.savefig(path, dpi=130)

@@ -193,7 +193,11 @@ def build_report(sim, extra: dict) -> dict:
                         "over_speed_limit_fraction": _f(np.mean(np.abs(qd) > sm.velocity_limit[i]))
                         if np.isfinite(sm.velocity_limit[i]) else None,
                         "torque_saturated_fraction": _f(np.mean(np.array(rec.sat)[upto][:, i]))
-                        if len(t) else 0.0}
+                        if len(t) else 0.0,
+                        # the node must never command beyond the URDF limits
+                        "reference_outside_limits_fraction": _f(np.mean(
+                            (a["qref"][upto][:, i] < sm.joint_range[i, 0] - 1e-9)
+                            | (a["qref"][upto][:, i] > sm.joint_range[i, 1] + 1e-9))) if len(t) else 0.0}
     st = a["sensor_t"]
     zin, zmin, zn = _margin_stats(a["zmp_margin"], st, t_end)
     cin, cmin, _ = _margin_stats(a["cop_margin"], st, t_end)
