@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from conftest import crouch_joints
+from sim_helpers import crouch_joints
 from ptasim import csvplan, model, openloop, urdf_info
 from make_test_csv import crouch as crouch_vector
 

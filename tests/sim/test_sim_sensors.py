@@ -4,7 +4,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from conftest import crouch_joints
+from sim_helpers import crouch_joints
 from ptasim import scenario, sensors
 from ptasim.sim import Simulation
 

@@ -9,7 +9,7 @@ import pytest
 from PIL import Image
 
 from ptasim import openloop
-from test_runs import write_plan
+from sim_helpers import write_plan
 
 HERE = Path(__file__).resolve().parent
 
@@ -40,7 +40,7 @@ def test_strip_and_gif(trace, tmp_path):
                         "--width", "160", "--height", "120"],
                        capture_output=True, text=True, timeout=300)
     if r.returncode == 3:
-        pytest.skip(f"no headless GL backend: {r.stderr.strip()[-200:]}")
+        pytest.fail(f"no headless GL backend (MUJOCO_GL=egl, then osmesa): {r.stderr.strip()[-300:]}")
     assert r.returncode == 0, r.stderr
     img = Image.open(strip)
     assert img.size == (3 * 160, 120)

@@ -8,23 +8,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from make_test_csv import crouch, make, smooth
+from make_test_csv import crouch, smooth
 from ptasim import csvplan, model, openloop, scenario, urdf_info
 
 HERE = Path(__file__).resolve().parent
-NAMES = [j.name for j in urdf_info.load(model.DEFAULT_URDF).actuated]
+from sim_helpers import NAMES, write_plan  # noqa: E402
 REQUIRED_KEYS = ["scenario", "steps_completed", "fell", "fall_time_s", "touchdown_velocity_mps",
                  "touchdown_peak_force_ratio", "zmp_inside_fraction", "zmp_min_margin_m",
                  "contact_settings"]
-
-
-def write_plan(path, mode, duration, **kw):
-    t = np.arange(0.0, duration + 1e-9, 0.01)
-    args = dict(a=0.3, amp=0.1, freq=0.5, lift=0.015, shift=0.3)
-    args.update(kw)
-    Q = make(mode, NAMES, t, args["a"], args["amp"], args["freq"], args["lift"], args["shift"])
-    csvplan.write(path, t, NAMES, Q, phase=mode)
-    return path
 
 
 def test_march_in_place_counts_touchdowns(flat, tmp_path):
