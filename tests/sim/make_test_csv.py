@@ -108,7 +108,7 @@ def main(argv=None):
     ap.add_argument("--crouch", type=float, help="crouch angle a, rad (default 0.3; walk 0.4)")
     ap.add_argument("--amp", type=float, default=0.1, help="sine/sway amplitude, rad (default 0.1)")
     ap.add_argument("--freq", type=float, default=0.5, help="sine/sway frequency, Hz (default 0.5)")
-    ap.add_argument("--lift", type=float, default=0.015, help="march: foot lift, m (default 0.015)")
+    ap.add_argument("--lift", type=float, help="march/walk: foot lift, m (default 0.015 / 0.02)")
     ap.add_argument("--shift", type=float, default=0.3, help="march: roll for the weight shift, rad")
     ap.add_argument("--steps", type=int, default=4, help="walk: number of steps (default 4)")
     ap.add_argument("--stride", type=float, default=0.05, help="walk: foot lands this far ahead "
@@ -121,6 +121,8 @@ def main(argv=None):
                     help="walk: soles at y = +-FOOT_Y, m (default 0.045)")
     ap.add_argument("--urdf", default=str(model.DEFAULT_URDF))
     args = ap.parse_args(argv)
+    if args.lift is None:
+        args.lift = 0.02 if args.mode == "walk" else 0.015
     args.crouch_set = args.crouch is not None
     if args.crouch is None:
         args.crouch = 0.3

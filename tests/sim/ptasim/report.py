@@ -225,8 +225,11 @@ def build_report(sim, extra: dict) -> dict:
         if len(st) else 0,
         "contact_cop_inside_fraction": cin,
         "contact_cop_min_margin_m": cmin,
-        "sensor_cop_clipped_fraction": {s: _f(np.mean(clipped[:, i])) if len(clipped) else 0.0
-                                        for i, s in enumerate(sim.sides)},
+        # among the sensor samples where that foot was loaded
+        "sensor_cop_clipped_fraction": {
+            s: (_f(np.mean(clipped[a["loaded_sensor_t"][:, i].astype(bool), i]))
+                if len(clipped) and a["loaded_sensor_t"][:, i].any() else 0.0)
+            for i, s in enumerate(sim.sides)},
         "tracking_error": {
             "rms_rad": _f(np.sqrt(np.mean(err ** 2))) if err.size else None,
             "max_abs_rad": _f(np.max(np.abs(err))) if err.size else None,
