@@ -18,28 +18,35 @@ def _sides(tr):
     return [str(s) for s in tr["sides"]]
 
 
-def footprints(tr):
-    """(side, rectangle) for the middle sample of every loaded interval of every foot."""
+def footprints(tr, min_gap_s=0.1):
+    """(side, rectangle) for the middle sample of every loaded interval of every foot; intervals
+    separated by less than `min_gap_s` (contact flicker) count as one."""
     out = []
     loaded = tr["loaded_sensor_t"]
     rects = tr["sole_rects"]
+    st = tr["sensor_t"]
     ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
     if np.isfinite(ft):
-        keep = tr["sensor_t"] <= ft
-        loaded, rects = loaded[keep], rects[keep]
+        keep = st <= ft
+        loaded, rects, st = loaded[keep], rects[keep], st[keep]
     for k, s in enumerate(_sides(tr)):
         on = loaded[:, k].astype(bool)
-        i = 0
-        n = len(on)
+        intervals = []
+        i, n = 0, len(on)
         while i < n:
             if on[i]:
                 j = i
                 while j < n and on[j]:
                     j += 1
-                out.append((s, rects[(i + j - 1) // 2, k]))
+                if intervals and st[i] - st[intervals[-1][1] - 1] < min_gap_s:
+                    intervals[-1][1] = j
+                else:
+                    intervals.append([i, j])
                 i = j
             else:
                 i += 1
+        for i, j in intervals:
+            out.append((s, rects[(i + j - 1) // 2, k]))
     return out
 
 
