@@ -21,7 +21,7 @@
 #                      python3).
 set -euo pipefail
 
-DEFAULT_PYTEST_PATHS="tests/python"   # hook: "tests/python tests/sim" once tests/sim exists
+DEFAULT_PYTEST_PATHS="tests/python tests/sim"
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
