@@ -499,9 +499,26 @@ fn consecutive_windows_agree_where_they_overlap() {
     let mut prev: Vec<pta_walker::walker::Setpoint> = Vec::new();
     let mut t = 0.0;
     let mut compared = 0;
+    let mut started = 0;
     while t < 14.0 {
         w.tick(t);
         let cur = w.window().to_vec();
+        // Leaving the stand is the one event of an open-loop walk: the window before it
+        // rightly showed standing.
+        if w.events().iter().any(|e| {
+            matches!(
+                e,
+                Event::PhaseStarted {
+                    kind: PhaseKind::Start,
+                    ..
+                }
+            )
+        }) {
+            started += 1;
+            prev = cur;
+            t += DT;
+            continue;
+        }
         for old in prev.iter().skip(1) {
             let new = cur
                 .iter()
@@ -522,6 +539,7 @@ fn consecutive_windows_agree_where_they_overlap() {
         prev = cur;
         t += DT;
     }
+    assert_eq!(started, 1);
     assert!(compared > 40_000);
 }
 

@@ -44,26 +44,123 @@ impl Default for LinkFrame {
     }
 }
 
+/// A joint axis, with the common axis-aligned cases rotated in closed form.
+#[derive(Clone, Copy, Debug)]
+enum JointAxis {
+    X(f64),
+    Y(f64),
+    Z(f64),
+    General(Unit<Vector3<f64>>),
+}
+
+impl JointAxis {
+    fn new(axis: Vector3<f64>) -> JointAxis {
+        let a = Unit::new_normalize(axis);
+        let exact = |v: f64| v == 1.0 || v == -1.0;
+        if exact(a.x) && a.y == 0.0 && a.z == 0.0 {
+            JointAxis::X(a.x)
+        } else if exact(a.y) && a.x == 0.0 && a.z == 0.0 {
+            JointAxis::Y(a.y)
+        } else if exact(a.z) && a.x == 0.0 && a.y == 0.0 {
+            JointAxis::Z(a.z)
+        } else {
+            JointAxis::General(a)
+        }
+    }
+
+    fn vector(&self) -> Vector3<f64> {
+        match *self {
+            JointAxis::X(s) => Vector3::new(s, 0.0, 0.0),
+            JointAxis::Y(s) => Vector3::new(0.0, s, 0.0),
+            JointAxis::Z(s) => Vector3::new(0.0, 0.0, s),
+            JointAxis::General(a) => a.into_inner(),
+        }
+    }
+
+    /// Rotation by `q` about the axis (a negative axis turns the other way).
+    #[inline]
+    fn rotation(&self, q: f64) -> Rotation3<f64> {
+        use nalgebra::Matrix3;
+        let rot = |m: Matrix3<f64>| Rotation3::from_matrix_unchecked(m);
+        match *self {
+            JointAxis::X(s) => {
+                let (sn, c) = (s * q).sin_cos();
+                rot(Matrix3::new(1.0, 0.0, 0.0, 0.0, c, -sn, 0.0, sn, c))
+            }
+            JointAxis::Y(s) => {
+                let (sn, c) = (s * q).sin_cos();
+                rot(Matrix3::new(c, 0.0, sn, 0.0, 1.0, 0.0, -sn, 0.0, c))
+            }
+            JointAxis::Z(s) => {
+                let (sn, c) = (s * q).sin_cos();
+                rot(Matrix3::new(c, -sn, 0.0, sn, c, 0.0, 0.0, 0.0, 1.0))
+            }
+            JointAxis::General(a) => Rotation3::from_axis_angle(&a, q),
+        }
+    }
+}
+
+/// Per link, what the update needs to know once.
+#[derive(Clone, Copy, Debug)]
+struct LinkPlan {
+    axis: Option<(usize, JointAxis)>,
+    /// The joint origin has no rotation.
+    straight: bool,
+    /// Computed at all (see [`Kinematics::for_dynamics`]).
+    needed: bool,
+}
+
 /// Preallocated link frames, so that a control tick does not allocate.
 #[derive(Clone, Debug)]
 pub struct Kinematics {
     pub frames: Vec<LinkFrame>,
-    axes: Vec<Option<(usize, Unit<Vector3<f64>>)>>,
+    plan: Vec<LinkPlan>,
 }
 
 impl Kinematics {
+    /// Every link's frame.
     pub fn new(model: &RobotModel) -> Kinematics {
-        let axes = model
+        Self::build(model, false)
+    }
+
+    /// Only the links that carry mass or have descendants that do: what the model ZMP needs.
+    /// The frames of the others (sole and sensor frames) are left at their defaults.
+    pub fn for_dynamics(model: &RobotModel) -> Kinematics {
+        Self::build(model, true)
+    }
+
+    fn build(model: &RobotModel, massive_only: bool) -> Kinematics {
+        let n = model.links.len();
+        let mut needed = vec![!massive_only; n];
+        if massive_only {
+            // Children come after parents: walk backwards, marking parents of needed links.
+            for i in (0..n).rev() {
+                if model.links[i].mass > 0.0 {
+                    needed[i] = true;
+                }
+                if needed[i] {
+                    if let Some(p) = model.links[i].parent {
+                        needed[p] = true;
+                    }
+                }
+            }
+        }
+        let plan = model
             .links
             .iter()
-            .map(|l| match l.attachment {
-                Attachment::Revolute { joint, axis } => Some((joint, Unit::new_normalize(axis))),
-                Attachment::Fixed => None,
+            .zip(needed)
+            .map(|(l, needed)| LinkPlan {
+                axis: match l.attachment {
+                    Attachment::Revolute { joint, axis } => Some((joint, JointAxis::new(axis))),
+                    Attachment::Fixed => None,
+                },
+                straight: l.origin_rot == Rotation3::identity(),
+                needed,
             })
             .collect();
         Kinematics {
-            frames: vec![LinkFrame::default(); model.links.len()],
-            axes,
+            frames: vec![LinkFrame::default(); n],
+            plan,
         }
     }
 
@@ -78,6 +175,10 @@ impl Kinematics {
         qdd: &[f64],
     ) {
         for (i, l) in model.links.iter().enumerate() {
+            let plan = self.plan[i];
+            if !plan.needed {
+                continue;
+            }
             let parent = match l.parent {
                 Some(p) => self.frames[p],
                 None => LinkFrame {
@@ -87,7 +188,11 @@ impl Kinematics {
                     ..LinkFrame::default()
                 },
             };
-            let joint_rot = parent.r * l.origin_rot;
+            let joint_rot = if plan.straight {
+                parent.r
+            } else {
+                parent.r * l.origin_rot
+            };
             let p = parent.p + parent.r * l.origin_xyz;
             let rr = p - parent.p;
             let mut f = LinkFrame {
@@ -102,9 +207,9 @@ impl Kinematics {
                 com: Vector3::zeros(),
                 com_a: Vector3::zeros(),
             };
-            if let Some((j, axis)) = self.axes[i] {
-                let axis_w = joint_rot * axis.into_inner();
-                f.r = joint_rot * Rotation3::from_axis_angle(&axis, q[j]);
+            if let Some((j, axis)) = plan.axis {
+                let axis_w = joint_rot * axis.vector();
+                f.r = joint_rot * axis.rotation(q[j]);
                 f.omega = parent.omega + axis_w * qd[j];
                 f.alpha = parent.alpha + parent.omega.cross(&(axis_w * qd[j])) + axis_w * qdd[j];
             }
@@ -180,4 +285,56 @@ pub fn check_limits(model: &RobotModel, q: &[f64], qd: &[f64]) -> Result<(), Lim
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::Params;
+
+    #[test]
+    fn closed_form_axis_rotations_match_the_general_one() {
+        for axis in [
+            Vector3::x(),
+            -Vector3::y(),
+            Vector3::z(),
+            Vector3::new(0.3, -0.2, 0.9),
+        ] {
+            let j = JointAxis::new(axis);
+            for q in [-2.0, -0.3, 0.0, 0.7, 3.0] {
+                let general = Rotation3::from_axis_angle(&Unit::new_normalize(axis), q);
+                assert!(
+                    (j.rotation(q).matrix() - general.matrix()).norm() < 1e-15,
+                    "{axis:?} {q}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn dynamics_only_frames_agree_with_the_full_ones() {
+        let p = Params::bundled().expect("params");
+        let m = RobotModel::from_params(&p).expect("model");
+        let base = PointMotion {
+            p: Vector3::new(0.01, -0.02, 0.2),
+            v: Vector3::new(0.1, 0.0, -0.02),
+            a: Vector3::new(0.0, 0.3, 0.1),
+        };
+        let q: Vec<f64> = (0..10).map(|i| 0.1 * i as f64 - 0.3).collect();
+        let qd: Vec<f64> = (0..10).map(|i| 0.5 - 0.07 * i as f64).collect();
+        let qdd: Vec<f64> = (0..10).map(|i| 0.2 * i as f64 - 1.0).collect();
+        let mut full = Kinematics::new(&m);
+        let mut lean = Kinematics::for_dynamics(&m);
+        full.update(&m, &base, &q, &qd, &qdd);
+        lean.update(&m, &base, &q, &qd, &qdd);
+        let mut computed = 0;
+        for (i, l) in m.links.iter().enumerate() {
+            if l.mass > 0.0 {
+                assert_eq!(full.frames[i], lean.frames[i], "{}", l.name);
+                computed += 1;
+            }
+        }
+        assert_eq!(computed, 11);
+        assert_eq!(full.centre_of_mass(&m), lean.centre_of_mass(&m));
+    }
 }

@@ -28,7 +28,7 @@ use crate::gait::trajectory::{CartesianTargets, Motion, PhaseKind, Traj3};
 use crate::params::{ParamError, Params};
 use crate::robot::{BodyError, JointTargets, Kinematics, PointMotion, RobotModel};
 use crate::zmp::{model_zmp, CopAccumulator, Xy, MAX_SENSORS};
-use optimize::{point_motion, support_of, StepOptimizer, StepReport};
+use optimize::{point_motion, support_of, DesignSearch, StepReport};
 use std::sync::Arc;
 use timeline::{Scheduled, Timeline};
 
@@ -117,6 +117,9 @@ pub struct Counters {
     pub rejected_not_finite: u64,
     pub rejected_negative: u64,
     pub accepted_pressure: u64,
+    /// Steps whose design search had to be finished inside one tick (a command or gait change
+    /// shortly before the step boundary).
+    pub synchronous_searches: u64,
 }
 
 /// The walker's state after a tick.
@@ -203,7 +206,14 @@ pub struct Walker {
     window: Vec<Setpoint>,
     events: Vec<Event>,
     last_report: Option<StepReport>,
+    /// The design search for the next step to be planned.
+    search: Option<DesignSearch>,
 }
+
+/// Measured cost of one design evaluation [s] (see the `optimise_step` benchmark), from which
+/// the per-tick search budget is set; the budget only spreads the work, the result does not
+/// depend on it.
+const SEARCH_EVALUATION_COST: f64 = 25e-6;
 
 impl Walker {
     /// A walker standing at the start pose at time `t`: feet below the hips on the ground,
@@ -212,7 +222,7 @@ impl Walker {
         check_params(&model, &params)?;
         let feet = start_feet(&model);
         let hip = planner::rest_pose(&params.gait, feet);
-        let kin = Kinematics::new(&model);
+        let kin = Kinematics::for_dynamics(&model);
         let separation = model.foot_separation();
         let stand = planner::stand(hip, feet, 0);
         let mut w = Walker {
@@ -256,6 +266,7 @@ impl Walker {
             window: Vec::with_capacity(params.control.window_points as usize),
             events: Vec::with_capacity(16),
             last_report: None,
+            search: None,
             pending: None,
             params,
             model,
@@ -445,6 +456,9 @@ impl Walker {
         let dt = self.params.control_period();
         let horizon = t + (f64::from(self.params.control.window_points) + 1.0) * dt;
         self.plan_ahead(horizon);
+        if self.timeline.current().phase.kind != PhaseKind::Stand {
+            self.progress_search();
+        }
         self.update_feedback(t);
         self.compute_status(t);
         self.compute_window(t, dt);
@@ -493,6 +507,7 @@ impl Walker {
         self.apply_pending();
         if !self.walking || self.steps_left == Some(0) {
             self.walking = false;
+            self.search = None;
             return;
         }
         let state = cur.phase.eval(t - cur.t0);
@@ -512,24 +527,69 @@ impl Walker {
             stance,
             step: cur.phase.step + 1,
         };
+        // The first step's design is searched while standing, a bounded number of evaluations
+        // per tick; the walk starts at the tick the search completes.
+        let fresh = self.search.as_ref().is_some_and(|s| {
+            s.start() == &start && s.command() == self.cmd && s.gait() == &self.params.gait
+        });
+        if !fresh {
+            self.search = Some(DesignSearch::new(
+                &self.model,
+                &self.params.gait,
+                start,
+                self.cmd,
+                self.separation,
+            ));
+        }
+        if !self.progress_search() {
+            return;
+        }
         let cur = self.timeline.current_mut();
         cur.phase.duration = t - cur.t0;
         self.timeline.truncate_after_current();
         self.push_step(&start, t);
     }
 
-    /// Optimises and schedules one step (double or first support, then single support) from
-    /// `t0`.
+    /// Evaluations the design search may spend per tick: about a twentieth of the control
+    /// period at the measured cost of an evaluation.
+    fn search_budget(&self) -> usize {
+        ((self.params.control_period() / SEARCH_EVALUATION_COST / 20.0) as usize).clamp(1, 64)
+    }
+
+    /// Advances the pending design search by this tick's budget; true when it is complete.
+    fn progress_search(&mut self) -> bool {
+        let budget = self.search_budget();
+        match self.search.as_mut() {
+            Some(s) => s.run(&self.model, &mut self.kin, budget),
+            None => false,
+        }
+    }
+
+    /// Schedules one step (double or first support, then single support) from `t0`, with the
+    /// design of the search made for it (completed now if it is not yet, and re-made if the
+    /// command or the gait changed since), then starts the search for the step after it.
     fn push_step(&mut self, start: &StepStart, t0: f64) {
-        let report = StepOptimizer::new(
-            &self.model,
-            &self.params.gait,
-            start,
-            self.cmd,
-            self.separation,
-            &mut self.kin,
-        )
-        .optimise(start.step);
+        let usable = self.search.as_ref().is_some_and(|s| {
+            s.command() == self.cmd
+                && s.gait() == &self.params.gait
+                && s.start().stance == start.stance
+        });
+        if !usable {
+            self.search = Some(DesignSearch::new(
+                &self.model,
+                &self.params.gait,
+                *start,
+                self.cmd,
+                self.separation,
+            ));
+        }
+        let mut search = self.search.take().expect("set above");
+        if !search.is_done() {
+            self.counters.synchronous_searches += 1;
+            search.run(&self.model, &mut self.kin, usize::MAX);
+        }
+        let mut report = search.report();
+        report.step = start.step;
         let (ds, ss) = planner::plan_step(
             &self.params.gait,
             start,
@@ -543,6 +603,24 @@ impl Walker {
             *n = n.saturating_sub(1);
         }
         self.last_report = Some(report);
+        // The next step starts where this single support ends, as planned; an early or late
+        // touchdown moves that start a little, and the design found here still serves.
+        let end = ss.end_state();
+        let next = StepStart {
+            hip: end.hip,
+            feet: [Traj3::hold(end.feet[0].p), Traj3::hold(end.feet[1].p)],
+            kind: PhaseKind::Double,
+            stance: start.stance.other(),
+            step: start.step + 1,
+        };
+        let gait = &self.requested_params().gait;
+        self.search = Some(DesignSearch::new(
+            &self.model,
+            gait,
+            next,
+            self.cmd,
+            self.separation,
+        ));
     }
 
     fn handle_phase_events(&mut self, t: f64) {
@@ -725,6 +803,7 @@ impl Walker {
                     };
                     if !self.walking || self.steps_left == Some(0) {
                         self.walking = false;
+                        self.search = None;
                         let stop =
                             planner::plan_stop(&self.params.gait, &end.hip, feet, last.phase.step);
                         self.timeline.push(Scheduled::new(end_t, stop));
@@ -954,7 +1033,7 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamErro
             format!("{} m: the stand pose is not possible: {e}", g.hip_height),
         )
     })?;
-    let mut kin = Kinematics::new(model);
+    let mut kin = Kinematics::for_dynamics(model);
     let max_len = params.command.max_step_length;
     let max_lat = params.command.max_lateral_step;
     let plans = [
@@ -1061,8 +1140,8 @@ fn check_walk(
         };
     for _ in 0..3 {
         let report = {
-            let mut scratch = Kinematics::new(model);
-            StepOptimizer::new(model, g, &start, cmd, separation, &mut scratch).optimise(start.step)
+            let mut scratch = Kinematics::for_dynamics(model);
+            optimize::optimise(model, g, start, cmd, separation, &mut scratch)
         };
         let (ds, ss) = planner::plan_step(g, &start, cmd, separation, &report.design);
         sample(&ds, t0)?;

@@ -70,41 +70,180 @@ pub struct StepReport {
     pub evaluations: usize,
 }
 
-/// Evaluates candidates for one step.
-pub struct StepOptimizer<'a> {
-    pub model: &'a RobotModel,
-    pub gait: &'a GaitParams,
-    pub start: &'a StepStart,
-    pub cmd: StepCommand,
-    pub separation: f64,
-    pub kin: &'a mut Kinematics,
+/// The search for one step's design: a resumable state machine, so that a control tick can
+/// spend a bounded number of evaluations on it and the result is the same however the work is
+/// split across ticks.
+#[derive(Clone, Debug)]
+pub struct DesignSearch {
+    gait: GaitParams,
+    start: StepStart,
+    cmd: StepCommand,
+    separation: f64,
+    bounds: DesignBounds,
+    design: StepDesign,
+    best: Option<Evaluation>,
+    stage: Stage,
+    steps: [f64; 2],
+    min_steps: [f64; 2],
+    /// Next (coordinate, direction) pair of the current compass pass: 2 k + (0 for +, 1 for -).
+    cursor: usize,
+    improved: bool,
     evaluations: usize,
 }
 
-impl<'a> StepOptimizer<'a> {
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Stage {
+    Init,
+    Search { round: u8, axis: Axis2 },
+    Done,
+}
+
+/// Rounds of alternating x and y searches.
+const ROUNDS: u8 = 2;
+
+impl DesignSearch {
     pub fn new(
-        model: &'a RobotModel,
-        gait: &'a GaitParams,
-        start: &'a StepStart,
+        model: &RobotModel,
+        gait: &GaitParams,
+        start: StepStart,
         cmd: StepCommand,
         separation: f64,
-        kin: &'a mut Kinematics,
-    ) -> Self {
-        StepOptimizer {
-            model,
-            gait,
+    ) -> DesignSearch {
+        let bounds = DesignBounds::new(gait, model.leg(start.stance).sole.half_length());
+        DesignSearch {
+            gait: gait.clone(),
             start,
             cmd,
             separation,
-            kin,
+            design: bounds.initial(gait),
+            bounds,
+            best: None,
+            stage: Stage::Init,
+            steps: [0.0; 2],
+            min_steps: [0.0; 2],
+            cursor: 0,
+            improved: false,
             evaluations: 0,
         }
     }
 
+    /// The inputs the search was made for.
+    pub fn gait(&self) -> &GaitParams {
+        &self.gait
+    }
+    pub fn command(&self) -> StepCommand {
+        self.cmd
+    }
+    pub fn start(&self) -> &StepStart {
+        &self.start
+    }
+    pub fn is_done(&self) -> bool {
+        self.stage == Stage::Done
+    }
+    pub fn evaluations(&self) -> usize {
+        self.evaluations
+    }
+
+    /// Spends at most `budget` evaluations; true when the search is complete.
+    pub fn run(&mut self, model: &RobotModel, kin: &mut Kinematics, budget: usize) -> bool {
+        let mut used = 0;
+        while used < budget {
+            match self.stage {
+                Stage::Done => break,
+                Stage::Init => {
+                    let e = self.evaluate(model, kin, &self.design.clone());
+                    used += 1;
+                    self.best = Some(e);
+                    self.enter(0, Axis2::X);
+                }
+                Stage::Search { round, axis } => {
+                    let active =
+                        self.steps[0] > self.min_steps[0] || self.steps[1] > self.min_steps[1];
+                    if !active || self.evaluations >= MAX_EVALUATIONS {
+                        match axis {
+                            Axis2::X => self.enter(round, Axis2::Y),
+                            Axis2::Y if round + 1 < ROUNDS => self.enter(round + 1, Axis2::X),
+                            Axis2::Y => self.stage = Stage::Done,
+                        }
+                        continue;
+                    }
+                    if self.cursor >= 4 {
+                        if !self.improved {
+                            self.steps = [self.steps[0] * 0.5, self.steps[1] * 0.5];
+                        }
+                        self.cursor = 0;
+                        self.improved = false;
+                        continue;
+                    }
+                    let k = self.cursor / 2;
+                    let dir = if self.cursor % 2 == 0 { 1.0 } else { -1.0 };
+                    self.cursor += 1;
+                    if self.steps[k] <= self.min_steps[k] {
+                        continue;
+                    }
+                    let range = axis.ranges(&self.bounds)[k];
+                    let v = axis.get(&self.design, k);
+                    let nv = (v + dir * self.steps[k]).clamp(range.0, range.1);
+                    if nv == v {
+                        continue;
+                    }
+                    let mut cand = self.design;
+                    axis.set(&mut cand, k, nv);
+                    let e = self.evaluate(model, kin, &cand);
+                    used += 1;
+                    let best = self
+                        .best
+                        .as_ref()
+                        .map_or(f64::NEG_INFINITY, |b| axis.score(b));
+                    if axis.score(&e) > best + 1e-9 {
+                        self.design = cand;
+                        self.best = Some(e);
+                        self.improved = true;
+                        // First improvement along this coordinate: on to the next one.
+                        self.cursor = 2 * (k + 1);
+                    }
+                }
+            }
+        }
+        self.is_done()
+    }
+
+    fn enter(&mut self, round: u8, axis: Axis2) {
+        let r = axis.ranges(&self.bounds);
+        self.steps = [0.25 * (r[0].1 - r[0].0), 0.25 * (r[1].1 - r[1].0)];
+        self.min_steps = [self.steps[0] / 32.0, self.steps[1] / 32.0];
+        self.cursor = 0;
+        self.improved = false;
+        self.stage = Stage::Search { round, axis };
+    }
+
+    /// The design found so far and how it scored.
+    pub fn report(&self) -> StepReport {
+        StepReport {
+            step: self.start.step,
+            stance: self.start.stance,
+            design: self.design,
+            evaluation: self.best.clone().unwrap_or(Evaluation {
+                ss_margin: f64::NAN,
+                ss_margin_x: f64::NAN,
+                ss_margin_y: f64::NAN,
+                ds_margin: f64::NAN,
+                failure: None,
+            }),
+            evaluations: self.evaluations,
+        }
+    }
+
     /// Scores one design.
-    pub fn evaluate(&mut self, design: &StepDesign) -> Evaluation {
+    pub fn evaluate(
+        &mut self,
+        model: &RobotModel,
+        kin: &mut Kinematics,
+        design: &StepDesign,
+    ) -> Evaluation {
         self.evaluations += 1;
-        let (ds, ss) = plan_step(self.gait, self.start, self.cmd, self.separation, design);
+        let (ds, ss) = plan_step(&self.gait, &self.start, self.cmd, self.separation, design);
+        let knee = self.gait.knee_bend_min;
         let mut e = Evaluation {
             ss_margin: f64::INFINITY,
             ss_margin_x: f64::INFINITY,
@@ -114,7 +253,7 @@ impl<'a> StepOptimizer<'a> {
         };
         for i in 0..=DS_SAMPLES {
             let t = ds.duration * i as f64 / DS_SAMPLES as f64;
-            match self.sample(&ds, t) {
+            match sample_margins(model, kin, &ds, t, knee) {
                 Ok(m) => e.ds_margin = e.ds_margin.min(m.signed),
                 Err(f) => {
                     e.failure = Some(f);
@@ -124,7 +263,7 @@ impl<'a> StepOptimizer<'a> {
         }
         for i in 0..=SS_SAMPLES {
             let t = ss.duration * i as f64 / SS_SAMPLES as f64;
-            match self.sample(&ss, t) {
+            match sample_margins(model, kin, &ss, t, knee) {
                 Ok(m) => {
                     e.ss_margin = e.ss_margin.min(m.signed);
                     e.ss_margin_x = e.ss_margin_x.min(m.x);
@@ -138,87 +277,20 @@ impl<'a> StepOptimizer<'a> {
         }
         e
     }
+}
 
-    fn sample(&mut self, phase: &Phase, t: f64) -> Result<Margins, BodyError> {
-        sample_margins(self.model, self.kin, phase, t, self.gait.knee_bend_min)
-    }
-
-    /// The design with the largest smallest margin, found by alternating compass searches.
-    pub fn optimise(mut self, step: u32) -> StepReport {
-        let bounds = DesignBounds::new(
-            self.gait,
-            self.model.leg(self.start.stance).sole.half_length(),
-        );
-        let mut design = bounds.initial(self.gait);
-        let mut best = self.evaluate(&design);
-        for _round in 0..2 {
-            let (d, e) = self.compass(design, best.clone(), &bounds, Axis2::X);
-            design = d;
-            best = e;
-            let (d, e) = self.compass(design, best.clone(), &bounds, Axis2::Y);
-            design = d;
-            best = e;
-        }
-        StepReport {
-            step,
-            stance: self.start.stance,
-            design,
-            evaluation: best,
-            evaluations: self.evaluations,
-        }
-    }
-
-    fn compass(
-        &mut self,
-        mut design: StepDesign,
-        mut best: Evaluation,
-        bounds: &DesignBounds,
-        axis: Axis2,
-    ) -> (StepDesign, Evaluation) {
-        let ranges = axis.ranges(bounds);
-        let mut steps = [
-            0.25 * (ranges[0].1 - ranges[0].0),
-            0.25 * (ranges[1].1 - ranges[1].0),
-        ];
-        let min_steps = [steps[0] / 32.0, steps[1] / 32.0];
-        let score = |e: &Evaluation| match axis {
-            Axis2::X => e.score_x(),
-            Axis2::Y => e.score_y(),
-        };
-        let mut best_score = score(&best);
-        while (steps[0] > min_steps[0] || steps[1] > min_steps[1])
-            && self.evaluations + 4 <= MAX_EVALUATIONS
-        {
-            let mut improved = false;
-            for k in 0..2 {
-                if steps[k] <= min_steps[k] {
-                    continue;
-                }
-                for dir in [1.0, -1.0] {
-                    let mut cand = design;
-                    let v = axis.get(&cand, k);
-                    let nv = (v + dir * steps[k]).clamp(ranges[k].0, ranges[k].1);
-                    if nv == v {
-                        continue;
-                    }
-                    axis.set(&mut cand, k, nv);
-                    let e = self.evaluate(&cand);
-                    let s = score(&e);
-                    if s > best_score + 1e-9 {
-                        design = cand;
-                        best = e;
-                        best_score = s;
-                        improved = true;
-                        break;
-                    }
-                }
-            }
-            if !improved {
-                steps = [steps[0] * 0.5, steps[1] * 0.5];
-            }
-        }
-        (design, best)
-    }
+/// Runs a whole search at once.
+pub fn optimise(
+    model: &RobotModel,
+    gait: &GaitParams,
+    start: StepStart,
+    cmd: StepCommand,
+    separation: f64,
+    kin: &mut Kinematics,
+) -> StepReport {
+    let mut s = DesignSearch::new(model, gait, start, cmd, separation);
+    s.run(model, kin, usize::MAX);
+    s.report()
 }
 
 /// The model-ZMP margins of a planned phase at one instant.
@@ -269,13 +341,19 @@ pub fn sample_margins(
     Ok(Margins { signed, x, y })
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Axis2 {
     X,
     Y,
 }
 
 impl Axis2 {
+    fn score(self, e: &Evaluation) -> f64 {
+        match self {
+            Axis2::X => e.score_x(),
+            Axis2::Y => e.score_y(),
+        }
+    }
     fn ranges(self, b: &DesignBounds) -> [(f64, f64); 2] {
         match self {
             Axis2::X => [b.hip_offset_x, b.x_h1_ratio],
