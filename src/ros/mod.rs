@@ -1,0 +1,4 @@
+//! The only code that knows DDS: command line, names, messages, QoS, parameters, clock and
+//! the node runtime. See `design.md` §5 for the interface this implements.
+
+pub mod args;
