@@ -2,3 +2,4 @@
 //! the node runtime. See `design.md` §5 for the interface this implements.
 
 pub mod args;
+pub mod msgs;
