@@ -2,4 +2,7 @@
 //! the node runtime. See `design.md` §5 for the interface this implements.
 
 pub mod args;
+pub mod clock;
 pub mod msgs;
+pub mod params;
+pub mod qos;
