@@ -225,6 +225,8 @@ pub struct TickStats {
     pub max_lateness: Duration,
     pub max_work: Duration,
     window_start: Option<Instant>,
+    window_first_tick: Option<Instant>,
+    window_last_tick: Option<Instant>,
     window_ticks: u64,
     window_missed: u64,
     window_overruns: u64,
@@ -254,7 +256,10 @@ impl TickStats {
             self.clock_resets += 1;
         }
         self.max_lateness = self.max_lateness.max(lateness);
-        self.window_start.get_or_insert_with(Instant::now);
+        let now = Instant::now();
+        self.window_start.get_or_insert(now);
+        self.window_first_tick.get_or_insert(now);
+        self.window_last_tick = Some(now);
         self.window_ticks += 1;
         self.window_missed += missed;
         self.window_late_sum += lateness;
@@ -280,10 +285,12 @@ impl TickStats {
         let w = WindowStats {
             seconds,
             ticks: self.window_ticks,
-            rate_hz: if seconds > 0.0 {
-                self.window_ticks.saturating_sub(1) as f64 / seconds
-            } else {
-                0.0
+            // Ticks per second between the window's first and last tick.
+            rate_hz: match (self.window_first_tick, self.window_last_tick) {
+                (Some(a), Some(b)) if b > a => {
+                    self.window_ticks.saturating_sub(1) as f64 / b.duration_since(a).as_secs_f64()
+                }
+                _ => 0.0,
             },
             missed: self.window_missed,
             overruns: self.window_overruns,
@@ -295,7 +302,10 @@ impl TickStats {
             max_lateness: self.window_late_max,
             max_work: self.window_work_max,
         };
-        self.window_start = None;
+        // The next window starts now, so idle time counts in `seconds`.
+        self.window_start = Some(now);
+        self.window_first_tick = None;
+        self.window_last_tick = None;
         self.window_ticks = 0;
         self.window_missed = 0;
         self.window_overruns = 0;

@@ -4,5 +4,8 @@
 pub mod args;
 pub mod clock;
 pub mod msgs;
+pub mod node;
+pub mod param_services;
 pub mod params;
 pub mod qos;
+pub mod runtime;

@@ -168,19 +168,21 @@ fn check_int(name: &str, v: i64, from: i64, to: i64, step: u64) -> Result<(), St
 fn check_double(name: &str, v: f64, from: f64, to: f64, step: f64) -> Result<(), String> {
     let tol = FLOAT_RANGE_TOLERANCE;
     if v.is_nan() {
-        return Err(format!("{name} is NaN; it must be in [{from}, {to}]"));
+        return Err(format!("{name} is NaN; it must be in [{from:?}, {to:?}]"));
     }
     if (v - from).abs() < tol || (v - to).abs() < tol {
         return Ok(());
     }
     if v < from || v > to {
-        return Err(format!("{name} = {v} is outside its range [{from}, {to}]"));
+        return Err(format!(
+            "{name} = {v:?} is outside its range [{from:?}, {to:?}]"
+        ));
     }
     if step != 0.0 {
         let k = ((v - from) / step).round();
         if (v - (from + k * step)).abs() >= tol {
             return Err(format!(
-                "{name} = {v} is not on its step: {from} + k * {step} (or {to})"
+                "{name} = {v:?} is not on its step: {from:?} + k * {step:?} (or {to:?})"
             ));
         }
     }

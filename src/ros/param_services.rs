@@ -1,0 +1,304 @@
+//! The six `rcl_interfaces` parameter services (`~/get_parameters`, `~/get_parameter_types`,
+//! `~/list_parameters`, `~/describe_parameters`, `~/set_parameters`,
+//! `~/set_parameters_atomically`) and `/parameter_events`, served from a [`ParamTable`].
+//!
+//! ros2-client 0.12.1 has built-in parameter services (`NodeOptions::start_parameter_services`,
+//! with `parameter_validator`), but its `describe_parameters` answers "(description missing,
+//! not implemented)" with no ranges and no read-only flag, and its `/parameter_events` writer
+//! keeps one sample. These services are built on ros2-client's `Server` instead.
+
+use std::sync::{mpsc, Arc, Mutex};
+
+use futures::StreamExt;
+use ros2_client::parameters::raw;
+use ros2_client::rcl_interfaces::{
+    DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
+    GetParameterTypesResponse, GetParametersRequest, GetParametersResponse, ListParametersRequest,
+    ListParametersResponse, ListParametersResult, SetParametersAtomicallyResponse,
+    SetParametersRequest, SetParametersResponse,
+};
+use ros2_client::{
+    Message, MessageTypeName, Name, Node, Publisher, Server, ServiceMapping, ServiceTypeName,
+};
+
+use super::args::{NodeIdentity, ParamValue, RosArgs};
+use super::node::{NodeClock, NodeError, RosLogger};
+use super::params::{wire, ParamTable};
+use super::qos;
+
+type Changes = mpsc::Sender<Vec<(String, ParamValue)>>;
+
+/// The servers and what they serve.
+pub struct ParamServices {
+    get: Server<GetParametersRequest, GetParametersResponse>,
+    get_types: Server<GetParameterTypesRequest, GetParameterTypesResponse>,
+    list: Server<ListParametersRequest, ListParametersResponse>,
+    describe: Server<DescribeParametersRequest, DescribeParametersResponse>,
+    set: Server<SetParametersRequest, SetParametersResponse>,
+    set_atomic: Server<SetParametersRequest, SetParametersAtomicallyResponse>,
+    events: Publisher<raw::ParameterEvent>,
+    table: Arc<Mutex<ParamTable>>,
+    changes: Changes,
+    logger: RosLogger,
+    clock: NodeClock,
+    fqn: String,
+}
+
+fn server<Req, Resp>(
+    node: &mut Node,
+    args: &RosArgs,
+    id: &NodeIdentity,
+    name: &str,
+    ty: &str,
+) -> Result<Server<Req, Resp>, NodeError>
+where
+    Req: Message + Clone + 'static,
+    Resp: Message + 'static,
+{
+    let fq = args
+        .resolve_service(id, &format!("~/{name}"))
+        .map_err(|e| NodeError(format!("service {name}: {e}")))?;
+    let n = Name::parse(&fq).map_err(|e| NodeError(format!("service {fq}: {e}")))?;
+    node.create_server(
+        ServiceMapping::Enhanced,
+        &n,
+        &ServiceTypeName::new("rcl_interfaces", ty),
+        qos::SERVICES,
+        qos::SERVICES,
+    )
+    .map_err(|e| NodeError(format!("service {fq}: {e}")))
+}
+
+impl ParamServices {
+    #[allow(clippy::too_many_arguments)]
+    pub fn create(
+        node: &mut Node,
+        args: &RosArgs,
+        id: &NodeIdentity,
+        table: Arc<Mutex<ParamTable>>,
+        changes: Changes,
+        logger: RosLogger,
+        clock: NodeClock,
+    ) -> Result<Self, NodeError> {
+        let topic = node
+            .create_topic(
+                &Name::new("/", "parameter_events")
+                    .map_err(|e| NodeError(format!("parameter_events: {e}")))?,
+                MessageTypeName::new("rcl_interfaces", "ParameterEvent"),
+                &qos::PARAMETER_EVENTS,
+            )
+            .map_err(|e| NodeError(format!("parameter_events: {e}")))?;
+        let events = node
+            .create_publisher(&topic, Some(qos::PARAMETER_EVENTS))
+            .map_err(|e| NodeError(format!("parameter_events: {e}")))?;
+        Ok(ParamServices {
+            get: server(node, args, id, "get_parameters", "GetParameters")?,
+            get_types: server(node, args, id, "get_parameter_types", "GetParameterTypes")?,
+            list: server(node, args, id, "list_parameters", "ListParameters")?,
+            describe: server(node, args, id, "describe_parameters", "DescribeParameters")?,
+            set: server(node, args, id, "set_parameters", "SetParameters")?,
+            set_atomic: server(
+                node,
+                args,
+                id,
+                "set_parameters_atomically",
+                "SetParametersAtomically",
+            )?,
+            events,
+            table,
+            changes,
+            logger,
+            clock,
+            fqn: id.fully_qualified_name(),
+        })
+    }
+
+    fn table(&self) -> std::sync::MutexGuard<'_, ParamTable> {
+        self.table.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn on_get(&self, req: GetParametersRequest) -> GetParametersResponse {
+        let t = self.table();
+        GetParametersResponse {
+            values: req
+                .names
+                .iter()
+                .map(|n| t.get(n).map(wire::to_raw).unwrap_or_else(wire::empty_value))
+                .collect(),
+        }
+    }
+
+    fn on_get_types(&self, req: GetParameterTypesRequest) -> GetParameterTypesResponse {
+        let t = self.table();
+        GetParameterTypesResponse {
+            values: req
+                .names
+                .iter()
+                .map(|n| t.get(n).map(wire::type_code).unwrap_or(wire::NOT_SET))
+                .collect(),
+        }
+    }
+
+    fn on_list(&self, req: ListParametersRequest) -> ListParametersResponse {
+        let (names, prefixes) = self.table().list(&req.prefixes, req.depth);
+        ListParametersResponse {
+            result: ListParametersResult { names, prefixes },
+        }
+    }
+
+    /// Like rclcpp and rclpy: any undeclared name makes the answer empty.
+    fn on_describe(&self, req: DescribeParametersRequest) -> DescribeParametersResponse {
+        let t = self.table();
+        let found: Option<Vec<raw::ParameterDescriptor>> = req
+            .names
+            .iter()
+            .map(|n| t.spec(n).map(wire::descriptor))
+            .collect();
+        DescribeParametersResponse {
+            values: found.unwrap_or_default(),
+        }
+    }
+
+    /// Decodes the request; a value that cannot be decoded is a refusal of that entry.
+    fn decode(req: &SetParametersRequest) -> Vec<(String, Result<Option<ParamValue>, String>)> {
+        req.parameter
+            .iter()
+            .map(|p| (p.name.clone(), wire::from_raw(&p.value)))
+            .collect()
+    }
+
+    fn accepted(&self, changed: Vec<(String, ParamValue)>) {
+        if changed.is_empty() {
+            return;
+        }
+        for (n, v) in &changed {
+            self.logger.info(&format!("parameter {n} set to {v}"));
+        }
+        let event = raw::ParameterEvent {
+            stamp: {
+                let t = self.clock.now();
+                ros2_client::builtin_interfaces::Time::new(t.sec, t.nanosec)
+            },
+            node: self.fqn.clone(),
+            new_parameters: vec![],
+            changed_parameters: changed
+                .iter()
+                .map(|(n, v)| raw::Parameter {
+                    name: n.clone(),
+                    value: wire::to_raw(v),
+                })
+                .collect(),
+            deleted_parameters: vec![],
+        };
+        if self.events.publish(event).is_err() {
+            self.logger.warn("a parameter event could not be published");
+        }
+        let _ = self.changes.send(changed);
+    }
+
+    fn refused(&self, name: &str, reason: &str) {
+        self.logger
+            .warn(&format!("parameter {name} not set: {reason}"));
+    }
+
+    fn on_set(&self, req: SetParametersRequest) -> SetParametersResponse {
+        let mut results = Vec::new();
+        let mut changed = Vec::new();
+        for (name, value) in Self::decode(&req) {
+            let r = match value {
+                Err(e) => Err(e),
+                Ok(v) => {
+                    let r = self.table().set_atomically(&[(name.clone(), v.clone())]);
+                    if let (Ok(()), Some(v)) = (&r, v) {
+                        changed.push((name.clone(), v));
+                    }
+                    r
+                }
+            };
+            if let Err(e) = &r {
+                self.refused(&name, e);
+            }
+            results.push(raw::SetParametersResult {
+                successful: r.is_ok(),
+                reason: r.err().unwrap_or_default(),
+            });
+        }
+        self.accepted(changed);
+        SetParametersResponse { results }
+    }
+
+    fn on_set_atomically(&self, req: SetParametersRequest) -> SetParametersAtomicallyResponse {
+        let decoded = Self::decode(&req);
+        let mut changes = Vec::new();
+        let mut bad = None;
+        for (name, v) in decoded {
+            match v {
+                Ok(v) => changes.push((name, v)),
+                Err(e) => {
+                    bad = Some(format!("parameter '{name}': {e}"));
+                    break;
+                }
+            }
+        }
+        let r = match bad {
+            Some(e) => Err(e),
+            None => self.table().set_atomically(&changes),
+        };
+        match &r {
+            Ok(()) => self.accepted(
+                changes
+                    .into_iter()
+                    .filter_map(|(n, v)| v.map(|v| (n, v)))
+                    .collect(),
+            ),
+            Err(e) => self.logger.warn(&format!(
+                "parameters not set (atomically, none applied): {e}"
+            )),
+        }
+        SetParametersAtomicallyResponse {
+            result: raw::SetParametersResult {
+                successful: r.is_ok(),
+                reason: r.err().unwrap_or_default(),
+            },
+        }
+    }
+
+    /// Serves requests until the future is dropped.
+    pub async fn serve(self) {
+        let mut get = self.get.receive_request_stream();
+        let mut get_types = self.get_types.receive_request_stream();
+        let mut list = self.list.receive_request_stream();
+        let mut describe = self.describe.receive_request_stream();
+        let mut set = self.set.receive_request_stream();
+        let mut set_atomic = self.set_atomic.receive_request_stream();
+        loop {
+            futures::select! {
+                r = get.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_get(req);
+                    let _ = self.get.async_send_response(id, resp).await;
+                },
+                r = get_types.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_get_types(req);
+                    let _ = self.get_types.async_send_response(id, resp).await;
+                },
+                r = list.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_list(req);
+                    let _ = self.list.async_send_response(id, resp).await;
+                },
+                r = describe.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_describe(req);
+                    let _ = self.describe.async_send_response(id, resp).await;
+                },
+                r = set.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_set(req);
+                    let _ = self.set.async_send_response(id, resp).await;
+                },
+                r = set_atomic.select_next_some() => if let Ok((id, req)) = r {
+                    let resp = self.on_set_atomically(req);
+                    let _ = self.set_atomic.async_send_response(id, resp).await;
+                },
+                complete => break,
+            }
+        }
+    }
+}

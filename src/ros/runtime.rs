@@ -1,0 +1,493 @@
+//! The fixed-rate control loop around a [`Controller`]: it owns the node's topics (design.md
+//! §5), drains the inputs each tick, calls the controller with the tick's time, publishes what
+//! it returns, feeds parameter changes to it, publishes `/diagnostics` once a second, and stops
+//! cleanly on SIGINT/SIGTERM.
+//!
+//! The controller never sees DDS, clocks or threads: `tick(now, inputs)` in, messages out.
+//! The walking core plugs in here by implementing [`Controller`].
+
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use super::args::ParamValue;
+use super::clock::{Ticker, TimeSource, Wait, WindowStats};
+use super::msgs::{
+    DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory, KeyValue,
+    PointStamped, Time, Twist, WalkState,
+};
+use super::node::{NodeError, RosNode, TopicPublisher, TopicSubscription};
+use super::params::{ParamSet, ParamSpec};
+use super::qos;
+
+/// The newest sample of an input, with when it was taken (node time).
+#[derive(Debug, Clone)]
+pub struct Latest<T> {
+    pub msg: Option<T>,
+    /// Node time at which the newest sample was taken from DDS.
+    pub received_at: Option<Time>,
+    /// Samples taken this tick (all but the newest are dropped).
+    pub new: usize,
+    pub total: u64,
+}
+
+impl<T> Default for Latest<T> {
+    fn default() -> Self {
+        Latest {
+            msg: None,
+            received_at: None,
+            new: 0,
+            total: 0,
+        }
+    }
+}
+
+impl<T> Latest<T> {
+    /// Seconds since the newest sample, on the node's clock.
+    pub fn age(&self, now: Time) -> Option<f64> {
+        self.received_at
+            .map(|t| (now.to_nanos() - t.to_nanos()) as f64 * 1e-9)
+    }
+}
+
+/// Everything the controller may read in one tick.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub foot_left: Latest<FootPressure>,
+    pub foot_right: Latest<FootPressure>,
+    pub cmd_vel: Latest<Twist>,
+}
+
+/// The tick being run.
+#[derive(Debug, Clone, Copy)]
+pub struct TickInfo {
+    pub index: u64,
+    /// The tick's time (sim time or system time), on the control-period grid.
+    pub now: Time,
+    pub period: Duration,
+    /// Grid points skipped before this tick (the loop was late or the clock jumped).
+    pub missed: u64,
+}
+
+/// What one tick publishes (each optional).
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    pub trajectory: Option<JointTrajectory>,
+    pub state: Option<WalkState>,
+    pub zmp: Option<PointStamped>,
+}
+
+/// The per-tick logic. Pure: no I/O, time comes in as an argument.
+pub trait Controller {
+    fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs;
+
+    /// Accepted parameter changes (already validated), with the full new set.
+    fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
+
+    /// Extra diagnostics, published with the loop's own once a second.
+    fn diagnostics(&self, _now: Time) -> Vec<DiagnosticStatus> {
+        Vec::new()
+    }
+}
+
+/// SIGINT / SIGTERM. The first one asks the loop to stop; a second SIGINT or SIGTERM ends the
+/// process at once (exit status 1).
+#[derive(Debug, Clone)]
+pub struct Shutdown {
+    signal: Arc<AtomicUsize>,
+    flag: Arc<AtomicBool>,
+}
+
+impl Shutdown {
+    pub fn install() -> std::io::Result<Self> {
+        use signal_hook::consts::{SIGINT, SIGTERM};
+        let s = Shutdown {
+            signal: Arc::new(AtomicUsize::new(0)),
+            flag: Arc::new(AtomicBool::new(false)),
+        };
+        for sig in [SIGINT, SIGTERM] {
+            signal_hook::flag::register_conditional_shutdown(sig, 1, Arc::clone(&s.flag))?;
+            signal_hook::flag::register(sig, Arc::clone(&s.flag))?;
+            signal_hook::flag::register_usize(sig, Arc::clone(&s.signal), sig as usize)?;
+        }
+        Ok(s)
+    }
+
+    /// A handle that no signal sets (tests, embedding).
+    pub fn manual() -> Self {
+        Shutdown {
+            signal: Arc::new(AtomicUsize::new(0)),
+            flag: Arc::new(AtomicBool::new(false)),
+        }
+    }
+
+    pub fn request(&self) {
+        self.flag.store(true, Ordering::SeqCst);
+    }
+
+    pub fn requested(&self) -> bool {
+        self.flag.load(Ordering::SeqCst)
+    }
+
+    /// `SIGINT`, `SIGTERM`, or `request` for a manual stop.
+    pub fn reason(&self) -> &'static str {
+        match self.signal.load(Ordering::SeqCst) {
+            x if x == signal_hook::consts::SIGINT as usize => "SIGINT",
+            x if x == signal_hook::consts::SIGTERM as usize => "SIGTERM",
+            _ => "request",
+        }
+    }
+}
+
+/// Topic names and loop settings.
+#[derive(Debug, Clone)]
+pub struct RuntimeConfig {
+    /// The parameter holding the control rate in Hz (double; an integer is accepted too).
+    pub rate_param: String,
+    pub diagnostics_period: Duration,
+    pub hardware_id: String,
+    /// Most samples taken from one input per tick.
+    pub max_samples_per_tick: usize,
+}
+
+impl Default for RuntimeConfig {
+    fn default() -> Self {
+        RuntimeConfig {
+            rate_param: "control.rate_hz".to_string(),
+            diagnostics_period: Duration::from_secs(1),
+            hardware_id: String::new(),
+            max_samples_per_tick: 100,
+        }
+    }
+}
+
+impl RuntimeConfig {
+    /// The loop's own parameters, to declare with the controller's.
+    pub fn param_specs(&self) -> Vec<ParamSpec> {
+        vec![ParamSpec::new(
+            &self.rate_param,
+            ParamValue::Double(200.0),
+            "Control ticks per second; each tick publishes one JointTrajectory window.",
+        )
+        .double_range(10.0, 1000.0, 0.0)]
+    }
+}
+
+/// What [`Runtime::run`] did.
+#[derive(Debug, Clone)]
+pub struct RunSummary {
+    pub reason: &'static str,
+    pub ticks: u64,
+    pub missed: u64,
+    pub overruns: u64,
+    pub max_lateness: Duration,
+}
+
+/// The node's topics and the loop.
+pub struct Runtime {
+    node: RosNode,
+    cfg: RuntimeConfig,
+    trajectory: TopicPublisher<JointTrajectory>,
+    state: TopicPublisher<WalkState>,
+    zmp: TopicPublisher<PointStamped>,
+    diagnostics: TopicPublisher<DiagnosticArray>,
+    foot_left: TopicSubscription<FootPressure>,
+    foot_right: TopicSubscription<FootPressure>,
+    cmd_vel: TopicSubscription<Twist>,
+    inputs: Inputs,
+    ticker: Ticker,
+    last_window: WindowStats,
+}
+
+fn rate_of(v: Option<ParamValue>) -> f64 {
+    match v {
+        Some(ParamValue::Double(d)) if d > 0.0 => d,
+        Some(ParamValue::Integer(i)) if i > 0 => i as f64,
+        _ => 200.0,
+    }
+}
+
+fn period_of(rate_hz: f64) -> Duration {
+    Duration::from_secs_f64(1.0 / rate_hz.clamp(1e-3, 1e6))
+}
+
+impl Runtime {
+    /// Creates the topics of design.md §5 on `node`.
+    pub fn new(mut node: RosNode, cfg: RuntimeConfig) -> Result<Self, NodeError> {
+        let trajectory = node.publisher("joint_trajectory", qos::JOINT_TRAJECTORY)?;
+        let state = node.publisher("~/state", qos::STATE)?;
+        let zmp = node.publisher("~/zmp", qos::ZMP)?;
+        let diagnostics = node.publisher("/diagnostics", qos::DIAGNOSTICS)?;
+        let foot_left = node.subscription("foot_pressure/left", qos::FOOT_PRESSURE)?;
+        let foot_right = node.subscription("foot_pressure/right", qos::FOOT_PRESSURE)?;
+        let cmd_vel = node.subscription("cmd_vel", qos::CMD_VEL)?;
+        let period = period_of(rate_of(node.param(&cfg.rate_param)));
+        let source = if node.clock().use_sim_time() {
+            TimeSource::Sim(node.clock().sim().clone())
+        } else {
+            TimeSource::Wall
+        };
+        Ok(Runtime {
+            ticker: Ticker::new(source, period),
+            node,
+            cfg,
+            trajectory,
+            state,
+            zmp,
+            diagnostics,
+            foot_left,
+            foot_right,
+            cmd_vel,
+            inputs: Inputs::default(),
+            last_window: WindowStats::default(),
+        })
+    }
+
+    pub fn node(&self) -> &RosNode {
+        &self.node
+    }
+
+    pub fn node_mut(&mut self) -> &mut RosNode {
+        &mut self.node
+    }
+
+    fn take_inputs(&mut self, now: Time) {
+        let max = self.cfg.max_samples_per_tick;
+        fn take<T: 'static + serde::de::DeserializeOwned>(
+            sub: &mut TopicSubscription<T>,
+            slot: &mut Latest<T>,
+            max: usize,
+            now: Time,
+        ) {
+            let mut v = Vec::new();
+            sub.drain(max, &mut v);
+            slot.new = v.len();
+            slot.total += v.len() as u64;
+            if let Some(m) = v.pop() {
+                slot.msg = Some(m);
+                slot.received_at = Some(now);
+            }
+        }
+        take(&mut self.foot_left, &mut self.inputs.foot_left, max, now);
+        take(&mut self.foot_right, &mut self.inputs.foot_right, max, now);
+        take(&mut self.cmd_vel, &mut self.inputs.cmd_vel, max, now);
+    }
+
+    fn apply_param_changes(&mut self, controller: &mut dyn Controller) {
+        let changed = self.node.take_param_changes();
+        if changed.is_empty() {
+            return;
+        }
+        for (name, value) in &changed {
+            if name == &self.cfg.rate_param {
+                self.ticker
+                    .set_period(period_of(rate_of(Some(value.clone()))));
+            } else if name == "use_sim_time" {
+                let on = matches!(value, ParamValue::Bool(true));
+                self.node.clock().set_use_sim_time(on);
+                if on {
+                    if let Err(e) = self.node.subscribe_clock() {
+                        self.node
+                            .logger()
+                            .error(&format!("cannot use sim time: {e}"));
+                    }
+                    self.ticker
+                        .set_source(TimeSource::Sim(self.node.clock().sim().clone()));
+                } else {
+                    self.ticker.set_source(TimeSource::Wall);
+                }
+            }
+        }
+        let all = self.node.params();
+        controller.parameters_changed(&changed, &all);
+    }
+
+    fn publish_diagnostics(&mut self, controller: &dyn Controller) {
+        let now = self.node.clock().now();
+        let w = self.ticker.stats.take_window();
+        let target = 1.0 / self.ticker.period().as_secs_f64();
+        let st = &self.ticker.stats;
+        let sim = matches!(self.ticker.source(), TimeSource::Sim(_));
+        let ms = |d: Duration| format!("{:.3}", d.as_secs_f64() * 1e3);
+        let (level, message) = if w.ticks == 0 {
+            if sim && self.node.clock().sim().now().is_none() {
+                (DiagnosticStatus::WARN, "waiting for /clock".to_string())
+            } else if sim {
+                (
+                    DiagnosticStatus::WARN,
+                    "simulation time is not advancing".to_string(),
+                )
+            } else {
+                (DiagnosticStatus::ERROR, "no control ticks".to_string())
+            }
+        } else if w.missed > 0 || w.overruns > 0 {
+            (
+                DiagnosticStatus::WARN,
+                format!(
+                    "{} missed ticks, {} overruns in {:.1} s",
+                    w.missed, w.overruns, w.seconds
+                ),
+            )
+        } else if !sim && (w.rate_hz - target).abs() > 0.05 * target {
+            (
+                DiagnosticStatus::WARN,
+                format!("rate {:.1} Hz, target {target:.1} Hz", w.rate_hz),
+            )
+        } else {
+            (DiagnosticStatus::OK, format!("{:.1} Hz", w.rate_hz))
+        };
+        let fqn = self.node.identity().fully_qualified_name();
+        let mut status = vec![DiagnosticStatus {
+            level,
+            name: format!("{fqn}: control loop"),
+            message,
+            hardware_id: self.cfg.hardware_id.clone(),
+            values: vec![
+                KeyValue::new("time_source", if sim { "sim (/clock)" } else { "wall" }),
+                KeyValue::new("rate_target_hz", format!("{target:.3}")),
+                KeyValue::new("rate_achieved_hz", format!("{:.3}", w.rate_hz)),
+                KeyValue::new("window_s", format!("{:.3}", w.seconds)),
+                KeyValue::new("window_ticks", w.ticks),
+                KeyValue::new("window_missed", w.missed),
+                KeyValue::new("window_overruns", w.overruns),
+                KeyValue::new("lateness_mean_ms", ms(w.mean_lateness)),
+                KeyValue::new("lateness_max_ms", ms(w.max_lateness)),
+                KeyValue::new("work_max_ms", ms(w.max_work)),
+                KeyValue::new("ticks_total", st.ticks),
+                KeyValue::new("missed_total", st.missed),
+                KeyValue::new("overruns_total", st.overruns),
+                KeyValue::new("clock_resets", st.clock_resets),
+                KeyValue::new("trajectory_topic", self.trajectory.topic()),
+                KeyValue::new(
+                    "trajectory_subscribers",
+                    self.trajectory.subscribers(&self.node),
+                ),
+                KeyValue::new("trajectory_refused", self.trajectory.refused()),
+                KeyValue::new("rosout_dropped", self.node.logger().dropped()),
+            ],
+        }];
+        let input = |name: &str, sub_pubs: usize, l_total: u64, bad: u64, age: Option<f64>| {
+            [
+                KeyValue::new(format!("{name}.publishers"), sub_pubs),
+                KeyValue::new(format!("{name}.received"), l_total),
+                KeyValue::new(format!("{name}.undecodable"), bad),
+                KeyValue::new(
+                    format!("{name}.age_s"),
+                    age.map(|a| format!("{a:.3}"))
+                        .unwrap_or_else(|| "never".into()),
+                ),
+            ]
+        };
+        let mut values = Vec::new();
+        values.extend(input(
+            self.foot_left.topic(),
+            self.foot_left.publishers(&self.node),
+            self.inputs.foot_left.total,
+            self.foot_left.undecodable(),
+            self.inputs.foot_left.age(now),
+        ));
+        values.extend(input(
+            self.foot_right.topic(),
+            self.foot_right.publishers(&self.node),
+            self.inputs.foot_right.total,
+            self.foot_right.undecodable(),
+            self.inputs.foot_right.age(now),
+        ));
+        values.extend(input(
+            self.cmd_vel.topic(),
+            self.cmd_vel.publishers(&self.node),
+            self.inputs.cmd_vel.total,
+            self.cmd_vel.undecodable(),
+            self.inputs.cmd_vel.age(now),
+        ));
+        status.push(DiagnosticStatus {
+            level: DiagnosticStatus::OK,
+            name: format!("{fqn}: inputs"),
+            message: String::new(),
+            hardware_id: self.cfg.hardware_id.clone(),
+            values,
+        });
+        status.extend(controller.diagnostics(now));
+        self.diagnostics.publish(DiagnosticArray {
+            header: Header {
+                stamp: now,
+                frame_id: String::new(),
+            },
+            status,
+        });
+        self.last_window = w;
+    }
+
+    /// The statistics window last published on `/diagnostics`.
+    pub fn last_window(&self) -> &WindowStats {
+        &self.last_window
+    }
+
+    /// Runs until `stop` is requested.
+    pub fn run(&mut self, controller: &mut dyn Controller, stop: &Shutdown) -> RunSummary {
+        let log = self.node.logger().clone();
+        log.info(&format!(
+            "running at {:.1} Hz on {} time; joint_trajectory -> {}",
+            1.0 / self.ticker.period().as_secs_f64(),
+            if self.node.clock().use_sim_time() {
+                "sim"
+            } else {
+                "wall"
+            },
+            self.trajectory.topic()
+        ));
+        let mut next_diag = Instant::now() + self.cfg.diagnostics_period;
+        while !stop.requested() {
+            self.apply_param_changes(controller);
+            let budget = next_diag
+                .saturating_duration_since(Instant::now())
+                .min(Duration::from_millis(50));
+            if let Wait::Tick(t) = self.ticker.wait(budget) {
+                self.take_inputs(t.stamp);
+                let info = TickInfo {
+                    index: t.index,
+                    now: t.stamp,
+                    period: self.ticker.period(),
+                    missed: t.missed,
+                };
+                let out = controller.tick(&info, &self.inputs);
+                if let Some(m) = out.trajectory {
+                    self.trajectory.publish(m);
+                }
+                if let Some(m) = out.state {
+                    self.state.publish(m);
+                }
+                if let Some(m) = out.zmp {
+                    self.zmp.publish(m);
+                }
+                let period = self.ticker.period();
+                self.ticker.stats.record_work(t.started.elapsed(), period);
+            }
+            let now = Instant::now();
+            if now >= next_diag {
+                self.publish_diagnostics(controller);
+                next_diag += self.cfg.diagnostics_period;
+                if next_diag < now {
+                    next_diag = now + self.cfg.diagnostics_period;
+                }
+            }
+        }
+        let st = &self.ticker.stats;
+        let summary = RunSummary {
+            reason: stop.reason(),
+            ticks: st.ticks,
+            missed: st.missed,
+            overruns: st.overruns,
+            max_lateness: st.max_lateness,
+        };
+        log.info(&format!(
+            "shutting down on {}: {} ticks, {} missed, {} overruns, max lateness {:.3} ms",
+            summary.reason,
+            summary.ticks,
+            summary.missed,
+            summary.overruns,
+            summary.max_lateness.as_secs_f64() * 1e3
+        ));
+        summary
+    }
+}
