@@ -411,9 +411,15 @@ impl Ticker {
     }
 
     fn wait_wall(&mut self, budget: Duration) -> Wait {
+        let period_ns = self.grid.period_ns();
         let (t0_sys, t0_inst) = *self.wall_origin.get_or_insert_with(|| {
+            // Grid time 0 is the next multiple of the period in system time, so stamps are
+            // round numbers like in simulation.
             let inst = Instant::now();
-            (Time::now_system().to_nanos(), inst)
+            let sys = Time::now_system().to_nanos();
+            let aligned = (sys.div_euclid(period_ns) + 1) * period_ns;
+            let ahead = Duration::from_nanos(u64::try_from(aligned - sys).unwrap_or(0));
+            (aligned, inst + ahead)
         });
         if self.grid.next_ns().is_none() {
             self.grid.start_at(0);
@@ -613,9 +619,9 @@ mod tests {
         let mut last = None;
         while n < 20 {
             if let Wait::Tick(k) = t.wait(Duration::from_millis(50)) {
+                assert_eq!(k.stamp.to_nanos() % (2 * MS), 0, "stamps on the 2 ms grid");
                 if let Some(prev) = last {
-                    let dt = Time::to_nanos(k.stamp) - Time::to_nanos(prev);
-                    assert_eq!(dt % (2 * MS), 0);
+                    assert!(k.stamp > prev);
                 }
                 last = Some(k.stamp);
                 n += 1;

@@ -88,6 +88,7 @@ def test_graph_shows_name_namespace_and_remaps(ros, proto):
 
 
 def test_joint_trajectory_window_at_the_rate(ros, proto):
+    from diagnostic_msgs.msg import DiagnosticArray
     from trajectory_msgs.msg import JointTrajectory
     proto(*BASE_ARGS, "-p", "control.rate_hz:=200.0", "-p", "control.window_points:=7")
     got, arrivals = [], []
@@ -95,25 +96,44 @@ def test_joint_trajectory_window_at_the_rate(ros, proto):
     def on_msg(msg):
         arrivals.append(time.monotonic())
         got.append(msg)
+    # Deep reader history, so a busy test process does not drop samples itself.
     sub = ros.node.create_subscription(JointTrajectory, f"{NS}/joint_trajectory", on_msg,
-                                       RELIABLE)
+                                       QoSProfile(depth=200,
+                                                  reliability=ReliabilityPolicy.RELIABLE))
+    diags = ros.collect(DiagnosticArray, "/diagnostics", RELIABLE)
     ros.wait_for_matched(sub)
     ros.wait_for(lambda: len(got) >= 400, 30.0, what="400 JointTrajectory messages")
+    period = 5_000_000
     stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in got]
-    steps = {b - a for a, b in zip(stamps, stamps[1:])}
-    # One time base, one control period apart, none lost (reliable, keep last 10).
-    assert steps == {5_000_000}, sorted(steps)[:10]
+    steps = [b - a for a, b in zip(stamps, stamps[1:])]
+    # One time base on the 5 ms grid (aligned in system time too), strictly increasing.
+    assert all(s % period == 0 for s in stamps), stamps[:5]
+    assert all(st > 0 and st % period == 0 for st in steps), sorted(set(steps))[:10]
+    # A gap is a tick the loop skipped (it was late); the node counts those. Any gap beyond
+    # its count would be a sample lost on the way (reliable: none may be).
+    gaps = sum(st // period - 1 for st in steps)
+    last = stamps[-1]
+
+    def missed_total():
+        for d in reversed(diags):
+            if d.header.stamp.sec * 10**9 + d.header.stamp.nanosec > last:
+                loop = next(s for s in d.status if s.name == f"{FQN}: control loop")
+                return {kv.key: kv.value for kv in loop.values}["missed_total"]
+        return None
+    missed = int(ros.wait_for(missed_total, 10.0, what="diagnostics after the last sample"))
+    assert gaps <= missed, f"{gaps} grid points missing, the node skipped only {missed}"
     m = got[-1]
     assert m.joint_names == ["l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch",
                              "l_ankle_roll", "r_hip_roll", "r_hip_pitch", "r_knee",
                              "r_ankle_pitch", "r_ankle_roll"]
     assert len(m.points) == 7
     tfs = [p.time_from_start.sec * 10**9 + p.time_from_start.nanosec for p in m.points]
-    assert tfs == [5_000_000 * k for k in range(1, 8)]
+    assert tfs == [period * k for k in range(1, 8)]
     for p in m.points:
         assert len(p.positions) == len(p.velocities) == len(p.accelerations) == 10
     rate = (len(arrivals) - 1) / (arrivals[-1] - arrivals[0])
-    print(f"JointTrajectory arrival rate over {len(arrivals)} messages: {rate:.1f} Hz")
+    print(f"JointTrajectory: {rate:.1f} Hz at the subscriber over {len(arrivals)} messages; "
+          f"{gaps} skipped ticks seen, node reports {missed}")
 
 
 def test_parameter_services(ros, proto):
