@@ -1,5 +1,32 @@
 //! The only code that knows DDS: command line, names, messages, QoS, parameters, clock and
 //! the node runtime. See `design.md` §5 for the interface this implements.
+//!
+//! | module | what | I/O |
+//! |---|---|---|
+//! | [`args`] | `--ros-args` (rcl-compatible), name expansion and remapping, params-file YAML | none (files read only by `RosArgs::load_parameter_overrides`) |
+//! | [`msgs`] | serde structs of every message used, with their ROS type names | none |
+//! | [`qos`] | the QoS of every topic | none |
+//! | [`params`] | parameter descriptors, values and change rules | none |
+//! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
+//! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
+//! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
+//! | [`runtime`] | the fixed-rate loop around a pure [`runtime::Controller`] | DDS |
+//!
+//! Building a node (see `examples/ros_proto.rs`):
+//!
+//! ```text
+//! let (ros, rest) = args::parse_args(std::env::args())?;      // rest goes to clap
+//! let stop = runtime::Shutdown::install()?;                      // SIGINT / SIGTERM
+//! let cfg = runtime::RuntimeConfig::default();                   // control.rate_hz etc.
+//! let mut specs = cfg.param_specs();
+//! specs.extend(my_specs());                                      // ParamSpec: description, range
+//! let node = node::RosNode::new(node::NodeSetup {
+//!     name: "pta_walker".into(), namespace: "/".into(), ros_args: ros,
+//!     params: specs, validator: Some(Box::new(my_validator)),   // whole-set check
+//! })?;
+//! let mut rt = runtime::Runtime::new(node, cfg)?;                // topics of design.md §5
+//! rt.run(&mut my_controller, &stop);                             // until a signal
+//! ```
 
 pub mod args;
 pub mod clock;
