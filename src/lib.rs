@@ -9,6 +9,7 @@
 //! * [`params`]: the node's parameters, typed and validated.
 //! * [`offline`]: an open-loop walk sampled tick by tick (the `plan` command).
 //! * [`record`]: rosbag2 (MCAP) recording, off the control thread.
+//! * [`ros`]: the only code that touches DDS, clocks and the process: the ROS 2 node.
 
 pub mod frames;
 pub mod gait;
@@ -16,6 +17,7 @@ pub mod offline;
 pub mod params;
 pub mod record;
 pub mod robot;
+pub mod ros;
 pub mod walker;
 pub mod zmp;
 
