@@ -14,7 +14,6 @@
 use std::f64::consts::TAU;
 
 use clap::Parser;
-use pta_walker::ros::args::{parse_args, ParamValue};
 use pta_walker::ros::msgs::{
     DiagnosticStatus, Duration, Header, JointTrajectory, JointTrajectoryPoint, KeyValue, Point,
     PointStamped, Time, WalkState,
@@ -24,6 +23,7 @@ use pta_walker::ros::params::{ParamSet, ParamSpec};
 use pta_walker::ros::runtime::{
     Controller, Inputs, Outputs, Runtime, RuntimeConfig, Shutdown, TickInfo,
 };
+use pta_walker::ros_args::{parse_args, ParamValue};
 
 /// Arguments that are not ROS's (everything outside `--ros-args ... --`).
 #[derive(Parser, Debug)]

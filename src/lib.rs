@@ -9,6 +9,7 @@
 //! * [`params`]: the node's parameters, typed and validated.
 //! * [`offline`]: an open-loop walk sampled tick by tick (the `plan` command).
 //! * [`record`]: rosbag2 (MCAP) recording, off the control thread.
+//! * [`ros_args`]: ROS 2 conventions, pure: `--ros-args`, names and remaps, parameter files.
 //! * [`ros`]: the only code that touches DDS, clocks and the process: the ROS 2 node.
 
 pub mod frames;
@@ -18,6 +19,7 @@ pub mod params;
 pub mod record;
 pub mod robot;
 pub mod ros;
+pub mod ros_args;
 pub mod walker;
 pub mod zmp;
 

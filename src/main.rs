@@ -72,7 +72,7 @@ fn plan(
     out: &PathBuf,
 ) -> Result<(), String> {
     let mut params = match &params_file {
-        Some(f) => Params::load_file(f, &[]).map_err(|e| e.to_string())?,
+        Some(f) => Params::load_file(f).map_err(|e| e.to_string())?,
         None => Params::bundled().map_err(|e| e.to_string())?,
     };
     if let Some(u) = &urdf {

@@ -7,36 +7,15 @@
 //! limits over a whole step) are done by the walker on top of [`Params::validate`].
 
 use crate::frames::Side;
-use serde_yaml_ng::Value as Yaml;
-use std::fmt;
+use crate::ros_args::{parse_params_yaml, ParamsFileError};
 use std::path::Path;
 
 /// The bundled parameter file (Dany Walker defaults), compiled in.
 pub const BUNDLED_PARAMS: &str = include_str!("../params/dany_walker.yaml");
-/// The name the bundled parameter file uses for the node.
-pub const DEFAULT_NODE_NAME: &str = "pta_walker";
+/// The node's default fully qualified name, as the bundled parameter file names it.
+pub const DEFAULT_NODE_FQN: &str = "/pta_walker";
 
-/// A parameter value as ROS 2 types it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ParamValue {
-    Bool(bool),
-    Integer(i64),
-    Double(f64),
-    String(String),
-    StringArray(Vec<String>),
-}
-
-impl fmt::Display for ParamValue {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            ParamValue::Bool(b) => write!(f, "{b}"),
-            ParamValue::Integer(i) => write!(f, "{i}"),
-            ParamValue::Double(d) => write!(f, "{d}"),
-            ParamValue::String(s) => write!(f, "{s:?}"),
-            ParamValue::StringArray(v) => write!(f, "{v:?}"),
-        }
-    }
-}
+pub use crate::ros_args::ParamValue;
 
 /// The ROS 2 type of a parameter.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -97,10 +76,11 @@ pub enum LoadError {
         file: String,
         source: std::io::Error,
     },
-    #[error("{file}: not valid YAML: {reason}")]
-    Syntax { file: String, reason: String },
-    #[error("{file}: {reason}")]
-    Structure { file: String, reason: String },
+    /// Not a ROS 2 parameter file (names the file, line, column and key).
+    #[error("{0}")]
+    File(ParamsFileError),
+    #[error("{file}: no parameters for node {node} (no `{node}: ros__parameters:` or `/**: ros__parameters:` section)")]
+    NoSection { file: String, node: String },
     #[error("{file}: {key}: {reason}")]
     Value {
         file: String,
@@ -480,41 +460,64 @@ impl Params {
     /// The bundled Dany Walker defaults.
     pub fn bundled() -> Result<Params, LoadError> {
         let mut p = Params::built_in();
-        p.apply_yaml(BUNDLED_PARAMS, "params/dany_walker.yaml (bundled)", &[])?;
+        p.apply_yaml(
+            BUNDLED_PARAMS,
+            "params/dany_walker.yaml (bundled)",
+            DEFAULT_NODE_FQN,
+        )?;
         Ok(p)
     }
 
-    /// Loads a ROS 2 parameter file on top of the bundled defaults.
-    pub fn load_file(path: &Path, node_names: &[&str]) -> Result<Params, LoadError> {
+    /// Loads a ROS 2 parameter file on top of the bundled defaults, for the node
+    /// [`DEFAULT_NODE_FQN`]; a file with nothing for it is an error.
+    pub fn load_file(path: &Path) -> Result<Params, LoadError> {
         let mut p = Params::bundled()?;
-        p.apply_file(path, node_names)?;
+        p.apply_file(path, DEFAULT_NODE_FQN)?;
         Ok(p)
     }
 
-    /// Applies a ROS 2 parameter file (`<node>: ros__parameters: {...}`) on top of `self`.
-    /// `node_names` are the names the node answers to (e.g. `pta_walker`, `/ns/pta_walker`);
-    /// `/**` sections apply to every node. Nothing changes on error.
-    pub fn apply_file(&mut self, path: &Path, node_names: &[&str]) -> Result<(), LoadError> {
+    /// Applies a ROS 2 parameter file (`<node>: ros__parameters: {...}`, `/**` and the other
+    /// wildcards of rcl) on top of `self`, for the node with fully qualified name `fqn`.
+    /// Nothing changes on error.
+    pub fn apply_file(&mut self, path: &Path, fqn: &str) -> Result<(), LoadError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
             file: file.clone(),
             source,
         })?;
-        self.apply_yaml(&text, &file, node_names)
+        self.apply_yaml(&text, &file, fqn)
     }
 
-    fn apply_yaml(&mut self, text: &str, file: &str, node_names: &[&str]) -> Result<(), LoadError> {
-        let entries = parse_param_yaml(text, file, node_names)?;
-        let mut next = self.clone();
-        for (key, value) in &entries {
-            next.set(key, value).map_err(|e| LoadError::Value {
+    fn apply_yaml(&mut self, text: &str, file: &str, fqn: &str) -> Result<(), LoadError> {
+        let entries = parse_params_yaml(text, file)
+            .map_err(LoadError::File)?
+            .for_node(fqn);
+        if entries.is_empty() {
+            return Err(LoadError::NoSection {
                 file: file.to_string(),
+                node: fqn.to_string(),
+            });
+        }
+        self.apply_all(&entries, file)
+    }
+
+    /// Applies (name, value) pairs, then the cross-checks; `origin` names where they came from
+    /// in errors. Nothing changes on error.
+    pub fn apply_all(
+        &mut self,
+        entries: &[(String, ParamValue)],
+        origin: &str,
+    ) -> Result<(), LoadError> {
+        let mut next = self.clone();
+        for (key, value) in entries {
+            next.set(key, value).map_err(|e| LoadError::Value {
+                file: origin.to_string(),
                 key: key.clone(),
                 reason: e.reason,
             })?;
         }
         next.validate().map_err(|e| LoadError::Value {
-            file: file.to_string(),
+            file: origin.to_string(),
             key: e.name,
             reason: e.reason,
         })?;
@@ -673,148 +676,6 @@ pub fn descriptor(name: &str) -> Option<&'static ParamDescriptor> {
     DESCRIPTORS.iter().find(|d| d.name == name)
 }
 
-/// Converts a YAML scalar or list into a parameter value, as rcl types parameter files.
-pub fn yaml_to_value(v: &Yaml) -> Result<ParamValue, String> {
-    match v {
-        Yaml::Bool(b) => Ok(ParamValue::Bool(*b)),
-        Yaml::Number(n) => {
-            if let Some(i) = n.as_i64() {
-                Ok(ParamValue::Integer(i))
-            } else if let Some(f) = n.as_f64() {
-                Ok(ParamValue::Double(f))
-            } else {
-                Err(format!("number {n} out of range"))
-            }
-        }
-        Yaml::String(s) => Ok(ParamValue::String(s.clone())),
-        Yaml::Sequence(items) => {
-            let mut out = Vec::with_capacity(items.len());
-            for it in items {
-                match it {
-                    Yaml::String(s) => out.push(s.clone()),
-                    other => {
-                        return Err(format!(
-                            "only lists of strings are used by this node, found an element {}",
-                            yaml_kind(other)
-                        ))
-                    }
-                }
-            }
-            Ok(ParamValue::StringArray(out))
-        }
-        Yaml::Null => Err("empty value".to_string()),
-        other => Err(format!("unsupported value: {}", yaml_kind(other))),
-    }
-}
-
-fn yaml_kind(v: &Yaml) -> &'static str {
-    match v {
-        Yaml::Null => "null",
-        Yaml::Bool(_) => "a bool",
-        Yaml::Number(_) => "a number",
-        Yaml::String(_) => "a string",
-        Yaml::Sequence(_) => "a list",
-        Yaml::Mapping(_) => "a mapping",
-        Yaml::Tagged(_) => "a tagged value",
-    }
-}
-
-/// Reads the `ros__parameters` of the sections that apply to this node (`/**` first, then the
-/// node's own names, in file order) and flattens nested mappings into dotted names.
-fn parse_param_yaml(
-    text: &str,
-    file: &str,
-    node_names: &[&str],
-) -> Result<Vec<(String, ParamValue)>, LoadError> {
-    let doc: Yaml = serde_yaml_ng::from_str(text).map_err(|e| LoadError::Syntax {
-        file: file.to_string(),
-        reason: e.to_string(),
-    })?;
-    let structure = |reason: String| LoadError::Structure {
-        file: file.to_string(),
-        reason,
-    };
-    let Yaml::Mapping(top) = doc else {
-        return Err(structure(
-            "expected a mapping of node names to `ros__parameters`".into(),
-        ));
-    };
-    let mut names: Vec<String> = vec![DEFAULT_NODE_NAME.to_string()];
-    names.extend(node_names.iter().map(|s| s.to_string()));
-    let applies = |key: &str| {
-        key == "/**"
-            || key == "**"
-            || names.iter().any(|n| {
-                let bare = n.trim_start_matches('/');
-                key == n || key.trim_start_matches('/') == bare || key == format!("/**/{bare}")
-            })
-    };
-    let mut out = Vec::new();
-    let mut matched = false;
-    for (k, section) in &top {
-        let Some(key) = k.as_str() else {
-            return Err(structure(format!(
-                "top-level key {} is not a node name",
-                yaml_kind(k)
-            )));
-        };
-        if !applies(key) {
-            continue;
-        }
-        matched = true;
-        let params = match section {
-            Yaml::Mapping(m) => m
-                .get("ros__parameters")
-                .ok_or_else(|| structure(format!("{key}: missing `ros__parameters`")))?,
-            _ => return Err(structure(format!("{key}: expected `ros__parameters:`"))),
-        };
-        flatten(params, "", file, &mut out)?;
-    }
-    if !matched {
-        return Err(structure(format!(
-            "no section for node {} (nor /**)",
-            names.join(" or ")
-        )));
-    }
-    Ok(out)
-}
-
-fn flatten(
-    v: &Yaml,
-    prefix: &str,
-    file: &str,
-    out: &mut Vec<(String, ParamValue)>,
-) -> Result<(), LoadError> {
-    match v {
-        Yaml::Mapping(m) => {
-            for (k, child) in m {
-                let Some(k) = k.as_str() else {
-                    return Err(LoadError::Structure {
-                        file: file.to_string(),
-                        reason: format!("{prefix}: a key that is not a string"),
-                    });
-                };
-                let name = if prefix.is_empty() {
-                    k.to_string()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                flatten(child, &name, file, out)?;
-            }
-            Ok(())
-        }
-        leaf => {
-            let value = yaml_to_value(leaf).map_err(|reason| LoadError::Value {
-                file: file.to_string(),
-                key: prefix.to_string(),
-                reason,
-            })?;
-            out.push((prefix.to_string(), value));
-            Ok(())
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -822,7 +683,9 @@ mod tests {
     #[test]
     fn bundled_defaults_load_and_cover_every_parameter() {
         let p = Params::bundled().expect("bundled params load");
-        let entries = parse_param_yaml(BUNDLED_PARAMS, "bundled", &[]).expect("parse");
+        let entries = parse_params_yaml(BUNDLED_PARAMS, "bundled")
+            .expect("parse")
+            .for_node(DEFAULT_NODE_FQN);
         for d in DESCRIPTORS {
             assert!(
                 entries.iter().any(|(k, _)| k == d.name),
@@ -861,7 +724,10 @@ mod tests {
     fn file_errors_name_file_key_and_reason() {
         let text = "pta_walker:\n  ros__parameters:\n    gait:\n      tv_ratio: 1.5\n";
         let mut p = Params::bundled().expect("bundled");
-        let e = p.apply_yaml(text, "x.yaml", &[]).unwrap_err().to_string();
+        let e = p
+            .apply_yaml(text, "x.yaml", DEFAULT_NODE_FQN)
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("x.yaml") && e.contains("gait.tv_ratio") && e.contains("above the maximum"),
             "{e}"
@@ -870,7 +736,7 @@ mod tests {
             .apply_yaml(
                 "pta_walker:\n  ros__parameters:\n    gait.bogus: 1\n",
                 "y.yaml",
-                &[],
+                DEFAULT_NODE_FQN,
             )
             .unwrap_err()
             .to_string();
@@ -879,22 +745,32 @@ mod tests {
             "{e}"
         );
         let e = p
-            .apply_yaml("other_node:\n  ros__parameters: {}\n", "z.yaml", &[])
+            .apply_yaml(
+                "other_node:\n  ros__parameters: {}\n",
+                "z.yaml",
+                DEFAULT_NODE_FQN,
+            )
             .unwrap_err()
             .to_string();
-        assert!(e.contains("no section"), "{e}");
+        assert!(
+            e.contains("z.yaml") && e.contains("no parameters for node /pta_walker"),
+            "{e}"
+        );
         let e = p
-            .apply_yaml("pta_walker: [", "s.yaml", &[])
+            .apply_yaml("pta_walker: [", "s.yaml", DEFAULT_NODE_FQN)
             .unwrap_err()
             .to_string();
-        assert!(e.contains("s.yaml") && e.contains("YAML"), "{e}");
+        assert!(
+            e.contains("s.yaml:") && e.contains("YAML syntax error"),
+            "{e}"
+        );
     }
 
     #[test]
     fn wildcard_and_namespaced_sections_apply() {
         let text = "/**:\n  ros__parameters:\n    control.rate_hz: 500.0\n/robots/walker:\n  ros__parameters:\n    control:\n      window_points: 7\n";
         let mut p = Params::bundled().expect("bundled");
-        p.apply_yaml(text, "w.yaml", &["/robots/walker"])
+        p.apply_yaml(text, "w.yaml", "/robots/walker")
             .expect("apply");
         assert_eq!(p.control.rate_hz, 500.0);
         assert_eq!(p.control.window_points, 7);

@@ -154,7 +154,7 @@ fn write_params(name: &str, body: &str) -> PathBuf {
 }
 
 fn load_err(path: &Path) -> String {
-    Params::load_file(path, &[]).unwrap_err().to_string()
+    Params::load_file(path).unwrap_err().to_string()
 }
 
 /// Every numeric parameter, just below its minimum and just above its maximum.
@@ -223,13 +223,16 @@ fn unknown_parameter() {
 fn malformed_parameter_files() {
     let p = tmp("syntax.yaml");
     std::fs::write(&p, "pta_walker:\n  ros__parameters: [unclosed\n").expect("write");
-    assert_mentions(&load_err(&p), &["syntax.yaml", "not valid YAML"]);
+    assert_mentions(&load_err(&p), &["syntax.yaml:3:1", "YAML syntax error"]);
     let p = tmp("noparams.yaml");
     std::fs::write(&p, "pta_walker:\n  parameters: {}\n").expect("write");
     assert_mentions(&load_err(&p), &["noparams.yaml", "ros__parameters"]);
     let p = tmp("othernode.yaml");
     std::fs::write(&p, "some_other_node:\n  ros__parameters: {}\n").expect("write");
-    assert_mentions(&load_err(&p), &["othernode.yaml", "no section"]);
+    assert_mentions(
+        &load_err(&p),
+        &["othernode.yaml", "no parameters for node /pta_walker"],
+    );
     assert_mentions(
         &load_err(Path::new("/nonexistent/p.yaml")),
         &["/nonexistent/p.yaml", "cannot read"],

@@ -3,7 +3,7 @@
 //!
 //! | module | what | I/O |
 //! |---|---|---|
-//! | [`args`] | `--ros-args` (rcl-compatible), name expansion and remapping, params-file YAML | none (files read only by `RosArgs::load_parameter_overrides`) |
+//! | [`crate::ros_args`] (top level, pure) | `--ros-args` (rcl-compatible), name expansion and remapping, params-file YAML | none (files read only by `RosArgs::load_parameter_overrides`) |
 //! | [`msgs`] | serde structs of every message used, with their ROS type names | none |
 //! | [`qos`] | the QoS of every topic | none |
 //! | [`params`] | parameter descriptors, values and change rules | none |
@@ -15,7 +15,7 @@
 //! Building a node (see `examples/ros_proto.rs`):
 //!
 //! ```text
-//! let (ros, rest) = args::parse_args(std::env::args())?;      // rest goes to clap
+//! let (ros, rest) = ros_args::parse_args(std::env::args())?;      // rest goes to clap
 //! let stop = runtime::Shutdown::install()?;                      // SIGINT / SIGTERM
 //! let cfg = runtime::RuntimeConfig::default();                   // control.rate_hz etc.
 //! let mut specs = cfg.param_specs();
@@ -28,7 +28,6 @@
 //! rt.run(&mut my_controller, &stop);                             // until a signal
 //! ```
 
-pub mod args;
 pub mod clock;
 pub mod msgs;
 pub mod node;

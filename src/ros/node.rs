@@ -23,12 +23,12 @@ use rustdds::DomainParticipantBuilder;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use super::args::{LogSeverity, NodeIdentity, ParamValue, RosArgs};
 use super::clock::SimClock;
 use super::msgs::{Clock, RosMessage, Time};
 use super::param_services::ParamServices;
 use super::params::{ParamSpec, ParamTable, Validator};
 use super::qos;
+use crate::ros_args::{LogSeverity, NodeIdentity, ParamValue, RosArgs};
 
 /// Something that stops the node from starting, with a message for the user.
 #[derive(Debug)]

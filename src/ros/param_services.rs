@@ -21,10 +21,10 @@ use ros2_client::{
     Message, MessageTypeName, Name, Node, Publisher, Server, ServiceMapping, ServiceTypeName,
 };
 
-use super::args::{NodeIdentity, ParamValue, RosArgs};
 use super::node::{NodeClock, NodeError, RosLogger};
 use super::params::{wire, ParamTable};
 use super::qos;
+use crate::ros_args::{NodeIdentity, ParamValue, RosArgs};
 
 type Changes = mpsc::Sender<Vec<(String, ParamValue)>>;
 

@@ -12,7 +12,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use super::args::ParamValue;
+use crate::ros_args::ParamValue;
 
 /// Tolerance rclcpp uses when checking floating-point ranges and steps.
 pub const FLOAT_RANGE_TOLERANCE: f64 = 1e-6;

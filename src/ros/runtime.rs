@@ -10,7 +10,6 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::args::ParamValue;
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
 use super::msgs::{
     DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory, KeyValue,
@@ -19,6 +18,7 @@ use super::msgs::{
 use super::node::{NodeError, RosNode, TopicPublisher, TopicSubscription};
 use super::params::{ParamSet, ParamSpec};
 use super::qos;
+use crate::ros_args::ParamValue;
 
 /// The newest sample of an input, with when it was taken (node time).
 #[derive(Debug, Clone)]
