@@ -1,4 +1,6 @@
 //! pta_walker: the ROS 2 node (default) and its offline tools.
+//!
+//! `pta_walker [--ros-args ...]` runs the node; `pta_walker plan ...` plans a walk offline.
 
 use clap::{Parser, Subcommand};
 use pta_walker::offline;
@@ -42,7 +44,14 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let (ros, rest) = match pta_walker::ros_args::parse_args(std::env::args()) {
+        Ok(v) => v,
+        Err(e) => {
+            eprintln!("pta_walker: bad --ros-args: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let cli = Cli::parse_from(rest);
     match cli.command {
         Some(Command::Plan {
             urdf,
@@ -57,9 +66,24 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        None => {
-            eprintln!("pta_walker: the ROS 2 node is not built in yet; use `pta_walker plan`");
-            ExitCode::from(2)
+        None => run_node(ros),
+    }
+}
+
+fn run_node(ros: pta_walker::ros_args::RosArgs) -> ExitCode {
+    use pta_walker::ros::{runtime::Shutdown, walker_node};
+    let stop = match Shutdown::install() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("pta_walker: cannot install the signal handlers: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    match walker_node::run(ros, &stop) {
+        Ok(_) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("pta_walker: {e}");
+            ExitCode::from(1)
         }
     }
 }

@@ -108,10 +108,14 @@ impl ParamType for f64 {
         ParamValue::Double(*self)
     }
     fn from_value(v: &ParamValue) -> Result<Self, String> {
+        // As rclcpp: the type must match, an integer is not taken for a double.
         let x = match v {
             ParamValue::Double(d) => *d,
-            // A whole number where a double is expected ("2" for 2.0) is accepted.
-            ParamValue::Integer(i) => *i as f64,
+            ParamValue::Integer(i) => {
+                return Err(format!(
+                    "expected a double, got the integer {i} (write {i}.0 for a double)"
+                ))
+            }
             _ => return Err(type_mismatch(Self::KIND, v)),
         };
         if x.is_finite() {
@@ -715,9 +719,10 @@ mod tests {
         assert!(e.reason.contains("finite"), "{e}");
         assert!(p.set("no.such", &ParamValue::Bool(true)).is_err());
         assert_eq!(p, before);
-        p.set("gait.single_support_duration", &ParamValue::Integer(3))
-            .expect("integer accepted for double");
-        assert_eq!(p.gait.single_support_duration, 3.0);
+        let e = p
+            .set("gait.single_support_duration", &ParamValue::Integer(3))
+            .unwrap_err();
+        assert!(e.reason.contains("write 3.0 for a double"), "{e}");
     }
 
     #[test]

@@ -35,3 +35,4 @@ pub mod param_services;
 pub mod params;
 pub mod qos;
 pub mod runtime;
+pub mod walker_node;

@@ -20,13 +20,16 @@ use super::params::{ParamSet, ParamSpec};
 use super::qos;
 use crate::ros_args::ParamValue;
 
-/// The newest sample of an input, with when it was taken (node time).
+/// An input: the samples taken this tick, and the newest sample ever, with when it was taken
+/// (node time).
 #[derive(Debug, Clone)]
 pub struct Latest<T> {
     pub msg: Option<T>,
     /// Node time at which the newest sample was taken from DDS.
     pub received_at: Option<Time>,
-    /// Samples taken this tick (all but the newest are dropped).
+    /// Samples taken this tick, oldest first (the buffer is reused from tick to tick).
+    pub batch: Vec<T>,
+    /// `batch.len()`.
     pub new: usize,
     pub total: u64,
 }
@@ -36,6 +39,7 @@ impl<T> Default for Latest<T> {
         Latest {
             msg: None,
             received_at: None,
+            batch: Vec::new(),
             new: 0,
             total: 0,
         }
@@ -148,6 +152,11 @@ pub struct RuntimeConfig {
     pub hardware_id: String,
     /// Most samples taken from one input per tick.
     pub max_samples_per_tick: usize,
+    /// On sim time, how long (wall time) a tick may wait for the foot pressure stamped at the
+    /// tick's time, once pressure is arriving: a simulator that publishes the sensors of an
+    /// instant before advancing `/clock` to it then gets a deterministic lockstep even when
+    /// DDS delivers the clock first.
+    pub sim_input_wait: Duration,
 }
 
 impl Default for RuntimeConfig {
@@ -157,6 +166,7 @@ impl Default for RuntimeConfig {
             diagnostics_period: Duration::from_secs(1),
             hardware_id: String::new(),
             max_samples_per_tick: 100,
+            sim_input_wait: Duration::from_millis(50),
         }
     }
 }
@@ -251,26 +261,66 @@ impl Runtime {
         &mut self.node
     }
 
-    fn take_inputs(&mut self, now: Time) {
+    /// Takes what has arrived; `fresh` starts this tick's batches, otherwise new samples are
+    /// added to them.
+    fn take_inputs(&mut self, now: Time, fresh: bool) {
         let max = self.cfg.max_samples_per_tick;
-        fn take<T: 'static + serde::de::DeserializeOwned>(
+        fn take<T: 'static + Clone + serde::de::DeserializeOwned>(
             sub: &mut TopicSubscription<T>,
             slot: &mut Latest<T>,
             max: usize,
             now: Time,
+            fresh: bool,
         ) {
-            let mut v = Vec::new();
-            sub.drain(max, &mut v);
-            slot.new = v.len();
-            slot.total += v.len() as u64;
-            if let Some(m) = v.pop() {
-                slot.msg = Some(m);
+            if fresh {
+                slot.batch.clear();
+            }
+            let before = slot.batch.len();
+            sub.drain(max, &mut slot.batch);
+            let added = slot.batch.len() - before;
+            slot.new = slot.batch.len();
+            slot.total += added as u64;
+            if added > 0 {
+                slot.msg = slot.batch.last().cloned();
                 slot.received_at = Some(now);
             }
         }
-        take(&mut self.foot_left, &mut self.inputs.foot_left, max, now);
-        take(&mut self.foot_right, &mut self.inputs.foot_right, max, now);
-        take(&mut self.cmd_vel, &mut self.inputs.cmd_vel, max, now);
+        take(
+            &mut self.foot_left,
+            &mut self.inputs.foot_left,
+            max,
+            now,
+            fresh,
+        );
+        take(
+            &mut self.foot_right,
+            &mut self.inputs.foot_right,
+            max,
+            now,
+            fresh,
+        );
+        take(&mut self.cmd_vel, &mut self.inputs.cmd_vel, max, now, fresh);
+    }
+
+    /// On sim time, waits (bounded) until both soles' newest pressure is stamped at `now` or
+    /// later, if pressure is arriving at all.
+    fn sync_sim_inputs(&mut self, now: Time) {
+        if !matches!(self.ticker.source(), TimeSource::Sim(_)) || self.cfg.sim_input_wait.is_zero()
+        {
+            return;
+        }
+        let behind = |l: &Latest<FootPressure>| {
+            l.msg
+                .as_ref()
+                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
+        };
+        let deadline = Instant::now() + self.cfg.sim_input_wait;
+        while (behind(&self.inputs.foot_left) || behind(&self.inputs.foot_right))
+            && Instant::now() < deadline
+        {
+            std::thread::sleep(Duration::from_micros(100));
+            self.take_inputs(now, false);
+        }
     }
 
     fn apply_param_changes(&mut self, controller: &mut dyn Controller) {
@@ -443,7 +493,8 @@ impl Runtime {
                 .saturating_duration_since(Instant::now())
                 .min(Duration::from_millis(50));
             if let Wait::Tick(t) = self.ticker.wait(budget) {
-                self.take_inputs(t.stamp);
+                self.take_inputs(t.stamp, true);
+                self.sync_sim_inputs(t.stamp);
                 let info = TickInfo {
                     index: t.index,
                     now: t.stamp,

@@ -311,6 +311,14 @@ impl Walker {
             }
         }
         check_params(&self.model, &new)?;
+        self.set_params_checked(new);
+        Ok(())
+    }
+
+    /// [`Walker::set_params`] for a set that has passed [`check_params`] against this
+    /// walker's model already (the node's parameter validator does that outside the control
+    /// thread, where the check's planning costs nothing).
+    pub(crate) fn set_params_checked(&mut self, new: Params) {
         self.params.control = new.control.clone();
         self.params.sensors = new.sensors.clone();
         self.params.contact = new.contact.clone();
@@ -324,7 +332,6 @@ impl Walker {
         } else {
             self.pending = None;
         }
-        Ok(())
     }
 
     /// Walking velocity command: the step length is `forward` times the step period, the

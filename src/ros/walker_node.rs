@@ -1,0 +1,538 @@
+//! The pta_walker node: the walking core ([`Walker`]) behind the ROS runtime.
+//!
+//! This file only translates: ROS messages and parameters in, the walker's status and setpoint
+//! window out as `joint_trajectory`, `~/state`, `~/zmp`, `/diagnostics` and log lines. What to
+//! do with them is the walker's business (`walker/`), how they travel is the runtime's
+//! (`runtime.rs`, `node.rs`).
+
+use std::path::Path;
+use std::sync::{Arc, OnceLock};
+
+use super::msgs::{
+    DiagnosticStatus, Duration as RosDuration, Header, JointTrajectory, JointTrajectoryPoint,
+    KeyValue, Point, PointStamped, Time, Vector3, WalkState,
+};
+use super::node::{NodeSetup, RosLogger, RosNode};
+use super::params::{ParamSet, ParamSpec, Validator};
+use super::runtime::{
+    Controller, Inputs, Outputs, RunSummary, Runtime, RuntimeConfig, Shutdown, TickInfo,
+};
+use crate::frames::{Side, Support};
+use crate::gait::trajectory::PhaseKind;
+use crate::params::{ParamError, ParamKind, Params, DESCRIPTORS};
+use crate::robot::RobotModel;
+use crate::ros_args::{ParamValue, RosArgs};
+use crate::walker::{Event, PressureReject, Touchdown, Walker};
+
+/// The node's name before `__node` remapping.
+pub const NODE_NAME: &str = "pta_walker";
+
+/// The parameter groups this node owns: an override in one of them that names no parameter
+/// is a typo and stops start-up (rclcpp would only warn).
+const GROUPS: [&str; 7] = [
+    "robot", "sensors", "control", "gait", "contact", "feedback", "command",
+];
+
+/// The declared parameters, from the descriptor table, with the bundled values as defaults.
+pub fn param_specs(defaults: &Params) -> Vec<ParamSpec> {
+    DESCRIPTORS
+        .iter()
+        .filter_map(|d| {
+            let default = defaults.get(d.name)?;
+            let mut s = ParamSpec::new(d.name, default, d.description);
+            if d.read_only {
+                s = s.read_only();
+            }
+            match (d.kind, d.range) {
+                (ParamKind::Double, Some((lo, hi))) => s = s.double_range(lo, hi, 0.0),
+                (ParamKind::Integer, Some((lo, hi))) => s = s.int_range(lo as i64, hi as i64, 1),
+                _ => {}
+            }
+            if d.name == "gait.first_support" {
+                s = s.constraints("left or right");
+            }
+            Some(s)
+        })
+        .collect()
+}
+
+/// The typed parameters of a complete parameter set (every descriptor present).
+pub fn params_from_set(set: &ParamSet) -> Result<Params, ParamError> {
+    let mut p =
+        Params::bundled().map_err(|e| ParamError::new("bundled parameters", e.to_string()))?;
+    for d in DESCRIPTORS {
+        if let Some(v) = set.get(d.name) {
+            p.set(d.name, v)?;
+        }
+    }
+    p.validate()?;
+    Ok(p)
+}
+
+/// Checks a whole candidate set: types and ranges of the descriptor table, the cross-checks,
+/// and — once the robot model is loaded — a planned walk within the URDF's limits.
+pub fn validator(model: Arc<OnceLock<Arc<RobotModel>>>) -> Validator {
+    Box::new(move |set: &ParamSet| {
+        let p = params_from_set(set).map_err(|e| e.to_string())?;
+        if let Some(m) = model.get() {
+            crate::walker::check_params(m, &p).map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// The walker as a [`Controller`] of the runtime.
+pub struct WalkerController {
+    walker: Walker,
+    joint_names: Vec<String>,
+    /// ROS time of the walker's time zero (the first tick).
+    epoch: Option<i64>,
+    last_tick: Option<i64>,
+    log: RosLogger,
+    warned_turn: bool,
+    rejected_cmd_vel: u64,
+    last_rejection: Option<String>,
+    rejections_logged: u64,
+}
+
+impl WalkerController {
+    pub fn new(model: Arc<RobotModel>, params: Params, log: RosLogger) -> Result<Self, ParamError> {
+        let joint_names = model.joint_names().map(String::from).collect();
+        Ok(WalkerController {
+            walker: Walker::new(model, params, 0.0)?,
+            joint_names,
+            epoch: None,
+            last_tick: None,
+            log,
+            warned_turn: false,
+            rejected_cmd_vel: 0,
+            last_rejection: None,
+            rejections_logged: 0,
+        })
+    }
+
+    pub fn walker(&self) -> &Walker {
+        &self.walker
+    }
+
+    /// Seconds on the walker's time base; a clock that jumps back (a restarted simulation)
+    /// restarts the walker standing.
+    fn time(&mut self, now: Time) -> f64 {
+        let ns = now.to_nanos();
+        if let Some(last) = self.last_tick {
+            if ns < last {
+                self.log.warn(&format!(
+                    "the clock went back from {:.3} s to {:.3} s: restarting standing",
+                    last as f64 * 1e-9,
+                    ns as f64 * 1e-9
+                ));
+                let model = self.walker.model().clone();
+                let params = self.walker.requested_params().clone();
+                if let Ok(w) = Walker::new(model, params, 0.0) {
+                    self.walker = w;
+                }
+                self.epoch = None;
+            }
+        }
+        self.last_tick = Some(ns);
+        let epoch = *self.epoch.get_or_insert(ns);
+        (ns - epoch) as f64 * 1e-9
+    }
+
+    fn reject(&mut self, what: String) {
+        // The first few in full, then one line per thousand: a flood of bad messages must not
+        // become a flood of log lines.
+        if self.rejections_logged < 5 || self.rejections_logged % 1000 == 0 {
+            self.log.warn(&format!("dropped {what}"));
+        }
+        self.rejections_logged += 1;
+        self.last_rejection = Some(what);
+    }
+
+    fn take_inputs(&mut self, t: f64, inputs: &Inputs) {
+        for (side, input) in [
+            (Side::Left, &inputs.foot_left),
+            (Side::Right, &inputs.foot_right),
+        ] {
+            for m in &input.batch {
+                if let Err(e) = self.walker.accept_pressure(side, t, &m.forces) {
+                    let reason = match e {
+                        PressureReject::WrongLength { .. } => e.to_string(),
+                        _ => format!("{e}: {:?}", m.forces),
+                    };
+                    self.reject(format!("foot_pressure/{side}: {reason}"));
+                }
+            }
+        }
+        for tw in &inputs.cmd_vel.batch {
+            let (vx, vy, wz) = (tw.linear.x, tw.linear.y, tw.angular.z);
+            if !(vx.is_finite() && vy.is_finite() && wz.is_finite()) {
+                self.rejected_cmd_vel += 1;
+                self.reject(format!("cmd_vel: not a finite velocity ({vx}, {vy}, {wz})"));
+                continue;
+            }
+            if wz != 0.0 && !self.warned_turn {
+                self.warned_turn = true;
+                self.log.warn(
+                    "cmd_vel angular.z ignored: the robot has no yaw joint, it walks straight and sideways only",
+                );
+            }
+            self.walker.set_command(vx, vy);
+        }
+    }
+
+    fn log_events(&self) {
+        for e in self.walker.events() {
+            match *e {
+                Event::PhaseStarted {
+                    kind,
+                    support,
+                    step,
+                } => match kind {
+                    PhaseKind::Start => self.log.info("starting to walk"),
+                    PhaseKind::Stop => self.log.info(&format!("stopping after step {step}")),
+                    PhaseKind::Stand => self.log.info("standing"),
+                    PhaseKind::Single => self.log.debug(&format!(
+                        "step {step}: single support on the {}",
+                        support.name()
+                    )),
+                    PhaseKind::Double => self.log.debug(&format!("step {step}: double support")),
+                },
+                Event::Touchdown { side, kind, at } => match kind {
+                    Touchdown::Early => self.log.info(&format!(
+                        "{side} foot touched down early, {at:.3} s into the swing: higher ground"
+                    )),
+                    Touchdown::LateSearch => self.log.info(&format!(
+                        "{side} foot found no ground at the planned height: descending"
+                    )),
+                    Touchdown::Late => self.log.info(&format!(
+                        "{side} foot touched down late, {at:.3} s into the swing: lower ground"
+                    )),
+                    Touchdown::NoContact => self.log.warn(&format!(
+                        "{side} foot reached the search depth without contact; walking on"
+                    )),
+                    Touchdown::OnTime | Touchdown::Timed => {}
+                },
+                Event::SensorsLive(true) => self.log.info("foot pressure live: closed loop"),
+                Event::SensorsLive(false) => self.log.warn(&format!(
+                    "no fresh foot pressure for {} s: walking open loop",
+                    self.walker.params().sensors.timeout
+                )),
+                Event::ParamsApplied => self
+                    .log
+                    .info("new gait parameters in effect from this step"),
+            }
+        }
+    }
+
+    fn outputs(&self, now: Time, t: f64) -> Outputs {
+        let s = self.walker.status();
+        let header = |frame: &str| Header {
+            stamp: now,
+            frame_id: frame.to_string(),
+        };
+        let points = self
+            .walker
+            .window()
+            .iter()
+            .map(|sp| JointTrajectoryPoint {
+                positions: sp.joints.q.to_vec(),
+                velocities: sp.joints.qd.to_vec(),
+                accelerations: sp.joints.qdd.to_vec(),
+                effort: Vec::new(),
+                time_from_start: RosDuration::from_nanos(((sp.time - t) * 1e9).round() as i64),
+            })
+            .collect();
+        let point = |p: crate::frames::Point3<crate::frames::Odom>| Point {
+            x: p.x(),
+            y: p.y(),
+            z: p.z(),
+        };
+        let xy = |z: Option<[f64; 2]>, height: f64| match z {
+            Some([x, y]) => Point { x, y, z: height },
+            None => Point {
+                x: f64::NAN,
+                y: f64::NAN,
+                z: f64::NAN,
+            },
+        };
+        let ground = match s.support {
+            Support::Single(side) => s.targets.feet[side.index()].p.z(),
+            Support::Both => 0.5 * (s.targets.feet[0].p.z() + s.targets.feet[1].p.z()),
+        };
+        let zmp_in_use = s.zmp_measured.or(s.zmp_model);
+        Outputs {
+            trajectory: Some(JointTrajectory {
+                header: header(""),
+                joint_names: self.joint_names.clone(),
+                points,
+            }),
+            state: Some(WalkState {
+                header: header("odom"),
+                phase: s.phase.code(),
+                phase_name: s.phase.name().to_string(),
+                support: match s.support {
+                    Support::Both => WalkState::SUPPORT_BOTH,
+                    Support::Single(Side::Left) => WalkState::SUPPORT_LEFT,
+                    Support::Single(Side::Right) => WalkState::SUPPORT_RIGHT,
+                },
+                step_index: s.step,
+                time_in_phase: s.time_in_phase,
+                phase_duration: s.phase_duration,
+                sensors_live: s.sensors_live,
+                swing_contact: s.swing_contact,
+                zmp_measured: xy(s.zmp_measured, ground),
+                zmp_model: xy(s.zmp_model, ground),
+                stability_margin: s.margin,
+                model_margin: s.model_margin,
+                hip_target: point(s.targets.hip.p),
+                left_foot_target: point(s.targets.feet[0].p),
+                right_foot_target: point(s.targets.feet[1].p),
+                hip_feedback_offset: Vector3 {
+                    x: s.feedback_offset[0],
+                    y: s.feedback_offset[1],
+                    z: 0.0,
+                },
+            }),
+            zmp: zmp_in_use.map(|z| PointStamped {
+                header: header("odom"),
+                point: xy(Some(z), ground),
+            }),
+        }
+    }
+}
+
+impl Controller for WalkerController {
+    fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
+        let t = self.time(tick.now);
+        self.take_inputs(t, inputs);
+        self.walker.tick(t);
+        self.log_events();
+        self.outputs(tick.now, t)
+    }
+
+    fn parameters_changed(&mut self, changed: &[(String, ParamValue)], all: &ParamSet) {
+        // The validator accepted this set (with the robot model) before it was applied.
+        match params_from_set(all) {
+            Ok(p) => {
+                let names: Vec<&str> = changed.iter().map(|(n, _)| n.as_str()).collect();
+                let standing = self.walker.status().phase == PhaseKind::Stand;
+                self.walker.set_params_checked(p);
+                self.log.info(&format!(
+                    "parameters set: {}{}",
+                    names.join(", "),
+                    if standing {
+                        ""
+                    } else {
+                        " (gait changes apply at the next step)"
+                    }
+                ));
+            }
+            Err(e) => self
+                .log
+                .error(&format!("accepted parameters do not convert: {e}")),
+        }
+    }
+
+    fn diagnostics(&self, _now: Time) -> Vec<DiagnosticStatus> {
+        let w = &self.walker;
+        let s = w.status();
+        let c = w.counters();
+        let age = w.sensor_age(s.time);
+        let (level, message) = if s.sensors_live {
+            (
+                DiagnosticStatus::OK,
+                format!("{}: closed loop", s.phase.name()),
+            )
+        } else if age.is_finite() {
+            (
+                DiagnosticStatus::WARN,
+                format!(
+                    "{}: open loop, foot pressure {age:.2} s old",
+                    s.phase.name()
+                ),
+            )
+        } else {
+            (
+                DiagnosticStatus::WARN,
+                format!("{}: open loop, no foot pressure received", s.phase.name()),
+            )
+        };
+        let f = |v: f64| format!("{v:.4}");
+        let mut values = vec![
+            KeyValue::new("phase", s.phase.name()),
+            KeyValue::new("support", s.support.name()),
+            KeyValue::new("step", s.step),
+            KeyValue::new("sensors_live", s.sensors_live),
+            KeyValue::new(
+                "sensor_age_s",
+                if age.is_finite() {
+                    f(age)
+                } else {
+                    "never".into()
+                },
+            ),
+            KeyValue::new("stability_margin_m", f(s.margin)),
+            KeyValue::new("model_margin_m", f(s.model_margin)),
+            KeyValue::new("steps_total", c.steps),
+            KeyValue::new("early_touchdowns", c.early_touchdowns),
+            KeyValue::new("late_touchdowns", c.late_touchdowns),
+            KeyValue::new("landings_without_contact", c.landings_without_contact),
+            KeyValue::new("rejected_wrong_length", c.rejected_wrong_length),
+            KeyValue::new("rejected_not_finite", c.rejected_not_finite),
+            KeyValue::new("rejected_negative_force", c.rejected_negative),
+            KeyValue::new("rejected_cmd_vel", self.rejected_cmd_vel),
+            KeyValue::new("accepted_pressure", c.accepted_pressure),
+            KeyValue::new("clamped_setpoints", c.clamped_setpoints),
+            KeyValue::new("unreachable_setpoints", c.unreachable_setpoints),
+            KeyValue::new("synchronous_searches", c.synchronous_searches),
+        ];
+        if let Some(r) = &self.last_rejection {
+            values.push(KeyValue::new("last_rejection", r));
+        }
+        if let Some(e) = &s.last_fault {
+            values.push(KeyValue::new("last_setpoint_fault", e));
+        }
+        if let Some(r) = w.last_step_report() {
+            values.push(KeyValue::new("design.step", r.step));
+            values.push(KeyValue::new(
+                "design.hip_offset_x_m",
+                f(r.design.hip_offset_x),
+            ));
+            values.push(KeyValue::new("design.x_h1_ratio", f(r.design.x_h1_ratio)));
+            values.push(KeyValue::new(
+                "design.lateral_shift_m",
+                f(r.design.lateral_shift),
+            ));
+            values.push(KeyValue::new(
+                "design.lateral_sway_m",
+                f(r.design.lateral_sway),
+            ));
+            values.push(KeyValue::new(
+                "design.model_margin_m",
+                f(r.evaluation.ss_margin),
+            ));
+        }
+        vec![DiagnosticStatus {
+            level,
+            name: format!("{}: walker", self.log.name()),
+            message,
+            hardware_id: w.model().name.clone(),
+            values,
+        }]
+    }
+}
+
+/// Why the node could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error("{0}")]
+    Args(String),
+    #[error("{0}")]
+    Node(String),
+    #[error("{0}")]
+    Model(#[from] crate::robot::ModelError),
+    #[error("parameter {0}")]
+    Params(#[from] ParamError),
+}
+
+/// Overrides for undeclared names in this node's parameter groups are typos: refuse them.
+fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
+    let fqn = ros
+        .node_identity(NODE_NAME, "/")
+        .map_err(|e| StartError::Args(e.to_string()))?
+        .fully_qualified_name();
+    let cwd = std::env::current_dir().unwrap_or_else(|_| Path::new("/").to_path_buf());
+    let overrides = ros
+        .load_parameter_overrides(&cwd)
+        .map_err(|e| StartError::Args(e.to_string()))?;
+    for (name, _) in overrides.for_node(&fqn) {
+        let ours = GROUPS.iter().any(|g| name.starts_with(&format!("{g}.")));
+        if ours && !DESCRIPTORS.iter().any(|d| d.name == name) {
+            let close = DESCRIPTORS
+                .iter()
+                .filter(|d| d.name.split('.').next() == name.split('.').next())
+                .map(|d| d.name)
+                .collect::<Vec<_>>()
+                .join(", ");
+            return Err(StartError::Params(ParamError::new(
+                name,
+                format!("no such parameter (this group has: {close})"),
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`.
+pub fn run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
+    check_unknown_overrides(&ros)?;
+    let defaults = Params::bundled().map_err(|e| StartError::Args(e.to_string()))?;
+    let model_cell: Arc<OnceLock<Arc<RobotModel>>> = Arc::new(OnceLock::new());
+    let node = RosNode::new(NodeSetup {
+        name: NODE_NAME.into(),
+        namespace: "/".into(),
+        ros_args: ros,
+        params: param_specs(&defaults),
+        validator: Some(validator(model_cell.clone())),
+    })
+    .map_err(|e| StartError::Node(e.to_string()))?;
+    let params = params_from_set(&node.params())?;
+    let model = Arc::new(RobotModel::from_params(&params)?);
+    crate::walker::check_params(&model, &params)?;
+    // From here on every parameter change is checked against the robot.
+    let _ = model_cell.set(model.clone());
+    let log = node.logger().clone();
+    let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone())?;
+    let cfg = RuntimeConfig {
+        hardware_id: model.name.clone(),
+        ..RuntimeConfig::default()
+    };
+    let mut rt = Runtime::new(node, cfg).map_err(|e| StartError::Node(e.to_string()))?;
+    announce(&rt, &model, &params);
+    Ok(rt.run(&mut controller, stop))
+}
+
+/// The one start-up message: where the node publishes and what it waits for.
+fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
+    let node = rt.node();
+    let id = node.identity();
+    let resolve = |t: &str| {
+        node.ros_args()
+            .resolve_topic(id, t)
+            .unwrap_or_else(|_| t.to_string())
+    };
+    let sim = node.clock().use_sim_time();
+    let msg = format!(
+        "pta_walker: node {fqn} on ROS domain {domain} ({disc:?} discovery), robot '{robot}' from {src}\n\
+         \x20 publishes {traj} (trajectory_msgs/msg/JointTrajectory: {n} joints, {pts} points {dt:.1} ms apart, every tick at {rate} Hz)\n\
+         \x20          {state} (pta_walker_msgs/msg/WalkState), {zmp} (geometry_msgs/msg/PointStamped), /diagnostics\n\
+         \x20 waits for {fl} and {fr} (pta_walker_msgs/msg/FootPressure, forces in the order {lf:?} / {rf:?}): open loop until they arrive\n\
+         \x20           {cmd} (geometry_msgs/msg/Twist): linear.x, linear.y start walking; zero stops{clock}{walk}",
+        fqn = id.fully_qualified_name(),
+        domain = node.domain_id(),
+        disc = node.discovery(),
+        robot = model.name,
+        src = model.source,
+        traj = resolve("joint_trajectory"),
+        n = model.joints.len(),
+        pts = p.control.window_points,
+        dt = 1e3 / p.control.rate_hz,
+        rate = p.control.rate_hz,
+        state = resolve("~/state"),
+        zmp = resolve("~/zmp"),
+        fl = resolve("foot_pressure/left"),
+        fr = resolve("foot_pressure/right"),
+        lf = p.sensors.left_frames,
+        rf = p.sensors.right_frames,
+        cmd = resolve("cmd_vel"),
+        clock = if sim { "\n  use_sim_time: ticks follow /clock (rosgraph_msgs/msg/Clock)" } else { "" },
+        walk = if p.command.walk_on_start { "\n  command.walk_on_start: walking now" } else { "" },
+    );
+    println!("{msg}");
+    node.logger().info(&format!(
+        "ready: {} publishing on {}",
+        id.fully_qualified_name(),
+        resolve("joint_trajectory")
+    ));
+}
