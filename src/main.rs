@@ -19,6 +19,10 @@ use std::sync::Arc;
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Record every topic into this rosbag2 (MCAP) bag directory while the node runs (it must
+    /// not exist yet; overrides the record_path parameter).
+    #[arg(long)]
+    record: Option<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -66,11 +70,11 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        None => run_node(ros),
+        None => run_node(ros, cli.record),
     }
 }
 
-fn run_node(ros: pta_walker::ros_args::RosArgs) -> ExitCode {
+fn run_node(ros: pta_walker::ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
     use pta_walker::ros::{runtime::Shutdown, walker_node};
     let stop = match Shutdown::install() {
         Ok(s) => s,
@@ -79,7 +83,7 @@ fn run_node(ros: pta_walker::ros_args::RosArgs) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    match walker_node::run(ros, &stop) {
+    match walker_node::run(ros, &stop, record) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("pta_walker: {e}");

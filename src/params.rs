@@ -675,6 +675,50 @@ impl Params {
     }
 }
 
+/// A parameter value as it is written in a ROS 2 parameter file.
+pub fn value_to_yaml(v: &ParamValue) -> String {
+    fn q(s: &str) -> String {
+        // Double-quoted YAML scalar: always read back as a string.
+        let mut out = String::with_capacity(s.len() + 2);
+        out.push('"');
+        for c in s.chars() {
+            match c {
+                '"' => out.push_str("\\\""),
+                '\\' => out.push_str("\\\\"),
+                '\n' => out.push_str("\\n"),
+                c => out.push(c),
+            }
+        }
+        out.push('"');
+        out
+    }
+    let list = |items: Vec<String>| format!("[{}]", items.join(", "));
+    match v {
+        ParamValue::Bool(b) => b.to_string(),
+        ParamValue::Integer(i) => i.to_string(),
+        ParamValue::Double(d) => format!("{d:?}"),
+        ParamValue::String(s) => q(s),
+        ParamValue::BoolArray(a) => list(a.iter().map(|b| b.to_string()).collect()),
+        ParamValue::IntegerArray(a) => list(a.iter().map(|i| i.to_string()).collect()),
+        ParamValue::DoubleArray(a) => list(a.iter().map(|d| format!("{d:?}")).collect()),
+        ParamValue::StringArray(a) => list(a.iter().map(|s| q(s)).collect()),
+    }
+}
+
+impl Params {
+    /// Every parameter as a ROS 2 parameter file for the node `fqn` (one dotted name per
+    /// line), which [`Params::apply_file`] reads back to the same values.
+    pub fn to_yaml(&self, fqn: &str) -> String {
+        let mut s = format!("{fqn}:\n  ros__parameters:\n");
+        for d in DESCRIPTORS {
+            if let Some(v) = self.get(d.name) {
+                s.push_str(&format!("    {}: {}\n", d.name, value_to_yaml(&v)));
+            }
+        }
+        s
+    }
+}
+
 /// Looks up a descriptor by name.
 pub fn descriptor(name: &str) -> Option<&'static ParamDescriptor> {
     DESCRIPTORS.iter().find(|d| d.name == name)
@@ -779,6 +823,25 @@ mod tests {
             .expect("apply");
         assert_eq!(p.control.rate_hz, 500.0);
         assert_eq!(p.control.window_points, 7);
+    }
+
+    #[test]
+    fn yaml_dump_reads_back_to_the_same_values() {
+        let mut p = Params::bundled().expect("bundled");
+        p.set("gait.step_length", &ParamValue::Double(-0.0625))
+            .expect("set");
+        p.set(
+            "robot.urdf_path",
+            &ParamValue::String("/a \"quoted\" path\\x".into()),
+        )
+        .expect("set");
+        p.set("command.steps", &ParamValue::Integer(7))
+            .expect("set");
+        let text = p.to_yaml("/ns/walker");
+        let mut q = Params::bundled().expect("bundled");
+        q.apply_yaml(&text, "dump", "/ns/walker")
+            .expect("reads back");
+        assert_eq!(p, q, "{text}");
     }
 
     #[test]

@@ -75,6 +75,10 @@ enum Cmd {
         publish_time_ns: u64,
         data: Vec<u8>,
     },
+    Metadata {
+        name: String,
+        map: std::collections::BTreeMap<String, String>,
+    },
     Finish,
 }
 
@@ -106,6 +110,42 @@ impl RecordSender {
             log_time_ns,
             publish_time_ns,
             data,
+        }) {
+            Ok(()) => {
+                self.shared.accepted.fetch_add(1, Ordering::Relaxed);
+                true
+            }
+            Err(TrySendError::Full(_)) => {
+                self.shared
+                    .dropped_queue_full
+                    .fetch_add(1, Ordering::Relaxed);
+                false
+            }
+            Err(TrySendError::Disconnected(_)) => {
+                self.shared
+                    .dropped_after_error
+                    .fetch_add(1, Ordering::Relaxed);
+                false
+            }
+        }
+    }
+
+    /// Queues an MCAP Metadata record (see [`BagWriter::write_metadata`]); never blocks.
+    /// Returns false if it was dropped (counted like a message).
+    pub fn record_metadata(
+        &self,
+        name: &str,
+        map: std::collections::BTreeMap<String, String>,
+    ) -> bool {
+        if self.shared.stopped.load(Ordering::Relaxed) {
+            self.shared
+                .dropped_after_error
+                .fetch_add(1, Ordering::Relaxed);
+            return false;
+        }
+        match self.tx.try_send(Cmd::Metadata {
+            name: name.to_string(),
+            map,
         }) {
             Ok(()) => {
                 self.shared.accepted.fetch_add(1, Ordering::Relaxed);
@@ -239,6 +279,22 @@ fn run(
                     }
                 }
             }
+            Ok(Cmd::Metadata { name, map }) => {
+                if first_error.is_some() {
+                    shared.dropped_after_error.fetch_add(1, Ordering::Relaxed);
+                    continue;
+                }
+                match writer.write_metadata(&name, map) {
+                    Ok(()) => {
+                        shared.written.fetch_add(1, Ordering::Relaxed);
+                    }
+                    Err(e) => {
+                        shared.dropped_after_error.fetch_add(1, Ordering::Relaxed);
+                        shared.set_error(&e);
+                        first_error = Some(e);
+                    }
+                }
+            }
             Ok(Cmd::Finish) | Err(RecvTimeoutError::Disconnected) => break,
             Err(RecvTimeoutError::Timeout) => {
                 if first_error.is_none() {
@@ -253,7 +309,7 @@ fn run(
     shared.stopped.store(true, Ordering::Relaxed);
     // Messages still queued behind Finish (sent concurrently by other threads) are dropped.
     while let Ok(cmd) = rx.try_recv() {
-        if let Cmd::Msg { .. } = cmd {
+        if let Cmd::Msg { .. } | Cmd::Metadata { .. } = cmd {
             shared.dropped_after_error.fetch_add(1, Ordering::Relaxed);
         }
     }

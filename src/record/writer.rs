@@ -365,6 +365,27 @@ impl BagWriter {
         Ok(())
     }
 
+    /// Writes an MCAP Metadata record `name` (outside chunks; the open chunk is closed
+    /// first). rosbag2 and rosbags ignore names they do not know; this crate stores its
+    /// parameters and robot model this way, so that a bag can be replayed.
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        map: BTreeMap<String, String>,
+    ) -> Result<(), RecordError> {
+        let path = self.mcap_path.clone();
+        let w = self.live_writer()?;
+        let record = mcap::records::Metadata {
+            name: name.to_string(),
+            metadata: map,
+        };
+        if let Err(e) = w.write_metadata(&record) {
+            return Err(self.fail(RecordError::mcap("cannot write to", path, e)));
+        }
+        self.dirty = true;
+        Ok(())
+    }
+
     /// Flushes if `flush_interval` has passed since the last flush at time `now` (an
     /// injectable clock for tests; the writer itself passes `Instant::now()`). Returns whether
     /// it flushed.

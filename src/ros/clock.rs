@@ -233,6 +233,59 @@ pub struct TickStats {
     window_late_sum: Duration,
     window_late_max: Duration,
     window_work_max: Duration,
+    window_late_hist: Histogram,
+    window_work_hist: Histogram,
+}
+
+/// Durations in 10 µs buckets up to 50 ms (and one overflow bucket), for percentiles without
+/// keeping samples. Allocated once.
+#[derive(Debug, Clone)]
+pub struct Histogram {
+    counts: Vec<u32>,
+    total: u64,
+}
+
+const BUCKET_US: u128 = 10;
+const BUCKETS: usize = 5000;
+
+impl Default for Histogram {
+    fn default() -> Self {
+        Histogram {
+            counts: vec![0; BUCKETS + 1],
+            total: 0,
+        }
+    }
+}
+
+impl Histogram {
+    pub fn record(&mut self, d: Duration) {
+        let i = ((d.as_micros() / BUCKET_US) as usize).min(BUCKETS);
+        self.counts[i] = self.counts[i].saturating_add(1);
+        self.total += 1;
+    }
+
+    /// The `q` quantile (0..1), as the upper edge of its bucket; None when empty. Beyond the
+    /// last bucket it is reported as the last bucket's edge.
+    pub fn quantile(&self, q: f64) -> Option<Duration> {
+        if self.total == 0 {
+            return None;
+        }
+        let rank = ((q.clamp(0.0, 1.0) * self.total as f64).ceil() as u64).max(1);
+        let mut seen = 0u64;
+        for (i, &c) in self.counts.iter().enumerate() {
+            seen += u64::from(c);
+            if seen >= rank {
+                let edge = (i as u128 + 1).min(BUCKETS as u128) * BUCKET_US;
+                return Some(Duration::from_micros(edge as u64));
+            }
+        }
+        Some(Duration::from_micros((BUCKETS as u128 * BUCKET_US) as u64))
+    }
+
+    pub fn clear(&mut self) {
+        self.counts.iter_mut().for_each(|c| *c = 0);
+        self.total = 0;
+    }
 }
 
 /// A summary of one statistics window.
@@ -245,7 +298,11 @@ pub struct WindowStats {
     pub overruns: u64,
     pub mean_lateness: Duration,
     pub max_lateness: Duration,
+    /// 99th percentile of the lateness (10 µs resolution).
+    pub p99_lateness: Duration,
     pub max_work: Duration,
+    /// 99th percentile of the tick's work time (10 µs resolution).
+    pub p99_work: Duration,
 }
 
 impl TickStats {
@@ -264,11 +321,13 @@ impl TickStats {
         self.window_missed += missed;
         self.window_late_sum += lateness;
         self.window_late_max = self.window_late_max.max(lateness);
+        self.window_late_hist.record(lateness);
     }
 
     pub fn record_work(&mut self, work: Duration, period: Duration) {
         self.max_work = self.max_work.max(work);
         self.window_work_max = self.window_work_max.max(work);
+        self.window_work_hist.record(work);
         if work > period {
             self.overruns += 1;
             self.window_overruns += 1;
@@ -300,8 +359,12 @@ impl TickStats {
                 Duration::ZERO
             },
             max_lateness: self.window_late_max,
+            p99_lateness: self.window_late_hist.quantile(0.99).unwrap_or_default(),
             max_work: self.window_work_max,
+            p99_work: self.window_work_hist.quantile(0.99).unwrap_or_default(),
         };
+        self.window_late_hist.clear();
+        self.window_work_hist.clear();
         // The next window starts now, so idle time counts in `seconds`.
         self.window_start = Some(now);
         self.window_first_tick = None;
@@ -631,5 +694,26 @@ mod tests {
         assert!(start.elapsed() >= Duration::from_millis(38));
         let w = t.stats.take_window();
         assert_eq!(w.ticks, 20);
+    }
+}
+
+#[cfg(test)]
+mod histogram_tests {
+    use super::*;
+
+    #[test]
+    fn p99_of_a_known_distribution() {
+        let mut h = Histogram::default();
+        assert_eq!(h.quantile(0.99), None);
+        for i in 0..1000u64 {
+            // 990 samples at 100 us, 10 at 5 ms: p99 is the last of the fast ones.
+            h.record(Duration::from_micros(if i < 990 { 100 } else { 5000 }));
+        }
+        assert_eq!(h.quantile(0.99), Some(Duration::from_micros(110)));
+        assert_eq!(h.quantile(0.999), Some(Duration::from_micros(5010)));
+        h.record(Duration::from_secs(1));
+        assert_eq!(h.quantile(1.0), Some(Duration::from_millis(50)));
+        h.clear();
+        assert_eq!(h.quantile(0.5), None);
     }
 }

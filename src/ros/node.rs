@@ -349,7 +349,42 @@ pub struct RosNode {
     stop: Option<smol::channel::Sender<()>>,
     thread: Option<JoinHandle<()>>,
     clock_subscribed: bool,
+    /// `/clock` samples as received, kept while a recording wants them (bounded).
+    clock_log: ClockLog,
     context: Context,
+}
+
+/// `/clock` samples received since the last take, for the recorder.
+#[derive(Clone, Default)]
+pub struct ClockLog {
+    on: Arc<std::sync::atomic::AtomicBool>,
+    samples: Arc<Mutex<Vec<Time>>>,
+}
+
+impl ClockLog {
+    /// Most samples kept between two takes (a stalled loop drops the oldest).
+    const CAPACITY: usize = 10_000;
+
+    pub fn enable(&self) {
+        self.on.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    fn push(&self, t: Time) {
+        if !self.on.load(std::sync::atomic::Ordering::Relaxed) {
+            return;
+        }
+        let mut g = self.samples.lock().unwrap_or_else(|e| e.into_inner());
+        if g.len() >= Self::CAPACITY {
+            g.remove(0);
+        }
+        g.push(t);
+    }
+
+    /// Moves the samples received so far into `out`.
+    pub fn take(&self, out: &mut Vec<Time>) {
+        let mut g = self.samples.lock().unwrap_or_else(|e| e.into_inner());
+        out.append(&mut g);
+    }
 }
 
 impl RosNode {
@@ -488,6 +523,7 @@ impl RosNode {
             stop: Some(stop_tx),
             thread: Some(thread),
             clock_subscribed: false,
+            clock_log: ClockLog::default(),
             context,
         };
         for n in notes.iter() {
@@ -506,6 +542,7 @@ impl RosNode {
         }
         let sub: TopicSubscription<Clock> = self.subscription("/clock", qos::CLOCK)?;
         let sim = self.clock.sim().clone();
+        let log = self.clock_log.clone();
         let inner = sub.into_inner();
         self.executor
             .spawn(async move {
@@ -514,6 +551,7 @@ impl RosNode {
                 while let Some(item) = stream.next().await {
                     if let Ok((c, _)) = item {
                         sim.update(c.clock);
+                        log.push(c.clock);
                     }
                 }
             })
@@ -575,6 +613,11 @@ impl RosNode {
             received: 0,
             bad: 0,
         })
+    }
+
+    /// The `/clock` samples the node receives, for recording.
+    pub fn clock_log(&self) -> &ClockLog {
+        &self.clock_log
     }
 
     pub fn identity(&self) -> &NodeIdentity {

@@ -11,14 +11,20 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
+use super::msgs::RosMessage;
 use super::msgs::{
-    DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory, KeyValue,
-    PointStamped, Time, Twist, WalkState,
+    to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory,
+    KeyValue, PointStamped, Time, Twist, WalkState,
 };
 use super::node::{NodeError, RosNode, TopicPublisher, TopicSubscription};
 use super::params::{ParamSet, ParamSpec};
 use super::qos;
+use crate::record::{
+    BagOptions, BagWriter, RecordError, Recorder, RecorderStats, TopicId, TopicSpec,
+};
 use crate::ros_args::ParamValue;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
 
 /// An input: the samples taken this tick, and the newest sample ever, with when it was taken
 /// (node time).
@@ -207,7 +213,37 @@ pub struct Runtime {
     inputs: Inputs,
     ticker: Ticker,
     last_window: WindowStats,
+    recording: Option<Recording>,
+    last_tick: Option<Time>,
 }
+
+/// A rosbag2 recording of every input and output topic, written off the control thread.
+///
+/// Log times are node times: an input at the tick that took it, an output at the tick that
+/// published it, a `/clock` sample at its own time. So a bag replays exactly: each tick's
+/// inputs are the messages logged at its time.
+pub struct Recording {
+    recorder: Recorder,
+    topics: RecordTopics,
+    clock_buf: Vec<Time>,
+    param_changes: u64,
+}
+
+struct RecordTopics {
+    foot_left: TopicId,
+    foot_right: TopicId,
+    cmd_vel: TopicId,
+    clock: TopicId,
+    trajectory: TopicId,
+    state: TopicId,
+    zmp: TopicId,
+    diagnostics: TopicId,
+}
+
+/// The MCAP Metadata record with the node's parameters and robot at the start of a recording.
+pub const RECORD_METADATA: &str = "pta_walker";
+/// Prefix of the Metadata records of accepted parameter changes (`pta_walker.parameters.N`).
+pub const RECORD_PARAM_CHANGE: &str = "pta_walker.parameters.";
 
 fn rate_of(v: Option<ParamValue>) -> f64 {
     match v {
@@ -250,7 +286,106 @@ impl Runtime {
             cmd_vel,
             inputs: Inputs::default(),
             last_window: WindowStats::default(),
+            recording: None,
+            last_tick: None,
         })
+    }
+
+    /// Starts recording every input and output topic into a new rosbag2 bag directory `dir`,
+    /// with `metadata` (parameters, robot) as the `pta_walker` Metadata record.
+    pub fn start_recording(
+        &mut self,
+        dir: &std::path::Path,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<PathBuf, RecordError> {
+        use crate::record::{Durability, QosProfile as Q};
+        let mut bag = BagWriter::create(dir, BagOptions::default())?;
+        let reliable = |d: u32| Q::reliable(d).with_durability(Durability::Volatile);
+        let mut add = |topic: &str, ty: &str, qos: Q| bag.add_topic(TopicSpec::new(topic, ty, qos));
+        let topics = RecordTopics {
+            foot_left: add(
+                self.foot_left.topic(),
+                &FootPressure::ros_type(),
+                Q::best_effort(5),
+            )?,
+            foot_right: add(
+                self.foot_right.topic(),
+                &FootPressure::ros_type(),
+                Q::best_effort(5),
+            )?,
+            cmd_vel: add(self.cmd_vel.topic(), &Twist::ros_type(), reliable(10))?,
+            clock: add("/clock", &Clock::ros_type(), Q::best_effort(1))?,
+            trajectory: add(
+                self.trajectory.topic(),
+                &JointTrajectory::ros_type(),
+                reliable(10),
+            )?,
+            state: add(self.state.topic(), &WalkState::ros_type(), reliable(10))?,
+            zmp: add(self.zmp.topic(), &PointStamped::ros_type(), reliable(10))?,
+            diagnostics: add("/diagnostics", &DiagnosticArray::ros_type(), reliable(10))?,
+        };
+        bag.write_metadata(RECORD_METADATA, metadata)?;
+        let path = bag.mcap_path().to_path_buf();
+        let recorder = Recorder::spawn(bag, 8192)?;
+        self.node.clock_log().enable();
+        self.recording = Some(Recording {
+            recorder,
+            topics,
+            clock_buf: Vec::with_capacity(64),
+            param_changes: 0,
+        });
+        Ok(path)
+    }
+
+    /// The recorder's counters, if recording.
+    pub fn recording_stats(&self) -> Option<RecorderStats> {
+        self.recording.as_ref().map(|r| r.recorder.stats())
+    }
+
+    /// Finishes the recording (summary, `metadata.yaml`); call on shutdown.
+    pub fn finish_recording(&mut self) -> Option<Result<crate::record::BagSummary, RecordError>> {
+        self.recording.take().map(|r| r.recorder.finish())
+    }
+
+    fn record<M: serde::Serialize>(
+        &self,
+        pick: fn(&RecordTopics) -> TopicId,
+        log: Time,
+        publish: Time,
+        msg: &M,
+    ) {
+        let Some(r) = &self.recording else { return };
+        if let Ok(bytes) = to_wire_bytes(msg) {
+            let ns = |t: Time| u64::try_from(t.to_nanos()).unwrap_or(0);
+            r.recorder
+                .record(pick(&r.topics), ns(log), ns(publish), bytes);
+        }
+    }
+
+    fn record_inputs(&mut self, now: Time) {
+        if self.recording.is_none() {
+            return;
+        }
+        for m in &self.inputs.foot_left.batch {
+            self.record(|t| t.foot_left, now, m.header.stamp, m);
+        }
+        for m in &self.inputs.foot_right.batch {
+            self.record(|t| t.foot_right, now, m.header.stamp, m);
+        }
+        for m in &self.inputs.cmd_vel.batch {
+            self.record(|t| t.cmd_vel, now, now, m);
+        }
+        let mut buf = match self.recording.as_mut() {
+            Some(r) => std::mem::take(&mut r.clock_buf),
+            None => return,
+        };
+        self.node.clock_log().take(&mut buf);
+        for t in buf.drain(..) {
+            self.record(|x| x.clock, t, t, &Clock { clock: t });
+        }
+        if let Some(r) = self.recording.as_mut() {
+            r.clock_buf = buf;
+        }
     }
 
     pub fn node(&self) -> &RosNode {
@@ -350,6 +485,19 @@ impl Runtime {
         }
         let all = self.node.params();
         controller.parameters_changed(&changed, &all);
+        if let Some(r) = self.recording.as_mut() {
+            // Applied after the tick at `after_tick_ns` and before the next one.
+            let mut map: BTreeMap<String, String> = changed
+                .iter()
+                .map(|(n, v)| (n.clone(), crate::params::value_to_yaml(v)))
+                .collect();
+            let last = self.last_tick.map_or(0, |t| t.to_nanos());
+            map.insert("after_tick_ns".into(), last.to_string());
+            r.recorder
+                .sender()
+                .record_metadata(&format!("{RECORD_PARAM_CHANGE}{}", r.param_changes), map);
+            r.param_changes += 1;
+        }
     }
 
     fn publish_diagnostics(&mut self, controller: &dyn Controller) {
@@ -401,7 +549,9 @@ impl Runtime {
                 KeyValue::new("window_missed", w.missed),
                 KeyValue::new("window_overruns", w.overruns),
                 KeyValue::new("lateness_mean_ms", ms(w.mean_lateness)),
+                KeyValue::new("lateness_p99_ms", ms(w.p99_lateness)),
                 KeyValue::new("lateness_max_ms", ms(w.max_lateness)),
+                KeyValue::new("work_p99_ms", ms(w.p99_work)),
                 KeyValue::new("work_max_ms", ms(w.max_work)),
                 KeyValue::new("ticks_total", st.ticks),
                 KeyValue::new("missed_total", st.missed),
@@ -458,13 +608,43 @@ impl Runtime {
             values,
         });
         status.extend(controller.diagnostics(now));
-        self.diagnostics.publish(DiagnosticArray {
+        if let Some(st) = self.recording_stats() {
+            let level = if st.error.is_some() {
+                DiagnosticStatus::ERROR
+            } else if st.dropped() > 0 {
+                DiagnosticStatus::WARN
+            } else {
+                DiagnosticStatus::OK
+            };
+            let mut values = vec![
+                KeyValue::new("accepted", st.accepted),
+                KeyValue::new("written", st.written),
+                KeyValue::new("dropped_queue_full", st.dropped_queue_full),
+                KeyValue::new("dropped_after_error", st.dropped_after_error),
+            ];
+            if let Some(e) = &st.error {
+                values.push(KeyValue::new("error", e));
+            }
+            status.push(DiagnosticStatus {
+                level,
+                name: format!("{fqn}: recording"),
+                message: match &st.error {
+                    Some(e) => format!("stopped: {e}"),
+                    None => format!("{} messages written", st.written),
+                },
+                hardware_id: self.cfg.hardware_id.clone(),
+                values,
+            });
+        }
+        let diag = DiagnosticArray {
             header: Header {
                 stamp: now,
                 frame_id: String::new(),
             },
             status,
-        });
+        };
+        self.record(|x| x.diagnostics, now, now, &diag);
+        self.diagnostics.publish(diag);
         self.last_window = w;
     }
 
@@ -495,6 +675,7 @@ impl Runtime {
             if let Wait::Tick(t) = self.ticker.wait(budget) {
                 self.take_inputs(t.stamp, true);
                 self.sync_sim_inputs(t.stamp);
+                self.record_inputs(t.stamp);
                 let info = TickInfo {
                     index: t.index,
                     now: t.stamp,
@@ -502,13 +683,18 @@ impl Runtime {
                     missed: t.missed,
                 };
                 let out = controller.tick(&info, &self.inputs);
+                let now = t.stamp;
+                self.last_tick = Some(now);
                 if let Some(m) = out.trajectory {
+                    self.record(|x| x.trajectory, now, now, &m);
                     self.trajectory.publish(m);
                 }
                 if let Some(m) = out.state {
+                    self.record(|x| x.state, now, now, &m);
                     self.state.publish(m);
                 }
                 if let Some(m) = out.zmp {
+                    self.record(|x| x.zmp, now, now, &m);
                     self.zmp.publish(m);
                 }
                 let period = self.ticker.period();

@@ -464,8 +464,13 @@ fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
     Ok(())
 }
 
-/// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`.
-pub fn run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
+/// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`; `record` (the
+/// `--record` flag) overrides the `record_path` parameter.
+pub fn run(
+    ros: RosArgs,
+    stop: &Shutdown,
+    record: Option<std::path::PathBuf>,
+) -> Result<RunSummary, StartError> {
     check_unknown_overrides(&ros)?;
     let defaults = Params::bundled().map_err(|e| StartError::Args(e.to_string()))?;
     let model_cell: Arc<OnceLock<Arc<RobotModel>>> = Arc::new(OnceLock::new());
@@ -490,7 +495,60 @@ pub fn run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
     };
     let mut rt = Runtime::new(node, cfg).map_err(|e| StartError::Node(e.to_string()))?;
     announce(&rt, &model, &params);
-    Ok(rt.run(&mut controller, stop))
+    let record = record
+        .or_else(|| (!params.record_path.is_empty()).then(|| params.record_path.clone().into()));
+    if let Some(dir) = record {
+        start_recording(&mut rt, &dir, &model, &params, &log);
+    }
+    let summary = rt.run(&mut controller, stop);
+    match rt.finish_recording() {
+        Some(Ok(b)) => log.info(&format!(
+            "recording finished: {} ({} messages)",
+            b.mcap_path.display(),
+            b.info.message_count
+        )),
+        Some(Err(e)) => log.error(&format!("recording failed: {e}")),
+        None => {}
+    }
+    Ok(summary)
+}
+
+/// Starts recording; a path that cannot be written is reported, and the node walks on
+/// without recording.
+fn start_recording(
+    rt: &mut Runtime,
+    dir: &Path,
+    model: &RobotModel,
+    params: &Params,
+    log: &RosLogger,
+) {
+    let fqn = rt.node().identity().fully_qualified_name();
+    let urdf = if params.robot.urdf_path.is_empty() {
+        Ok(crate::robot::BUNDLED_URDF.to_string())
+    } else {
+        std::fs::read_to_string(&params.robot.urdf_path)
+    };
+    let mut meta = std::collections::BTreeMap::new();
+    meta.insert("format".to_string(), "1".to_string());
+    meta.insert("node".to_string(), fqn.clone());
+    meta.insert("parameters".to_string(), params.to_yaml(&fqn));
+    meta.insert("urdf_source".to_string(), model.source.clone());
+    match urdf {
+        Ok(text) => {
+            meta.insert("urdf".to_string(), text);
+        }
+        Err(e) => log.warn(&format!("recording without the URDF text: {e}")),
+    }
+    meta.insert(
+        "use_sim_time".to_string(),
+        rt.node().clock().use_sim_time().to_string(),
+    );
+    match rt.start_recording(dir, meta) {
+        Ok(path) => log.info(&format!("recording every topic to {}", path.display())),
+        Err(e) => log.error(&format!(
+            "not recording: {e}; walking on without a recording"
+        )),
+    }
 }
 
 /// The one start-up message: where the node publishes and what it waits for.
