@@ -1,0 +1,59 @@
+//! Distribution of the whole `Walker::tick` (sensors, events, design search share, status,
+//! setpoint window) over a minute of closed-loop walking, at 200 Hz and 1 kHz: median, p99,
+//! max, and the worst tick against the control period. Wall time on this machine; run it on
+//! a quiet machine.
+//!
+//! `cargo bench --bench tick_budget`
+
+use pta_walker::{ParamValue, Params, RobotModel, Side, Walker};
+use std::sync::Arc;
+use std::time::Instant;
+
+fn run(rate: f64, seconds: f64) -> Vec<f64> {
+    let mut p = Params::bundled().expect("params");
+    p.set("control.rate_hz", &ParamValue::Double(rate)).expect("rate");
+    p.command.walk_on_start = true;
+    let model = Arc::new(RobotModel::from_params(&p).expect("model"));
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let dt = 1.0 / rate;
+    let n = (seconds * rate) as usize;
+    let mut times = Vec::with_capacity(n);
+    for i in 0..n {
+        let t = i as f64 * dt;
+        // Flat ground: a sole on the ground carries load, shared when both are.
+        let f = w.status().targets.feet;
+        let on = [f[0].p.z() <= 2e-4, f[1].p.z() <= 2e-4];
+        let share = match on {
+            [true, true] => 0.5,
+            _ => 1.0,
+        };
+        let load = |on: bool| if on { [6.0 * share, 6.0 * share, 8.0 * share] } else { [0.0; 3] };
+        let (l, r) = (load(on[0]), load(on[1]));
+        let start = Instant::now();
+        let _ = w.accept_pressure(Side::Left, t, &l);
+        let _ = w.accept_pressure(Side::Right, t, &r);
+        w.tick(t);
+        times.push(start.elapsed().as_secs_f64());
+    }
+    assert!(w.counters().steps > 10, "the walk went on");
+    assert_eq!(w.counters().synchronous_searches, 0, "every design search spread over ticks");
+    times
+}
+
+fn main() {
+    println!("| rate | ticks | median | p99 | max | max / period | windows of |");
+    println!("|---|---|---|---|---|---|---|");
+    for rate in [200.0, 1000.0] {
+        let mut t = run(rate, 60.0);
+        let n = t.len();
+        t.sort_by(|a, b| a.total_cmp(b));
+        let us = |x: f64| format!("{:.1} µs", x * 1e6);
+        println!(
+            "| {rate} Hz | {n} | {} | {} | {} | {:.1} % | 20 points |",
+            us(t[n / 2]),
+            us(t[(n * 99) / 100]),
+            us(t[n - 1]),
+            100.0 * t[n - 1] * rate
+        );
+    }
+}
