@@ -1,0 +1,43 @@
+//! The README's parameter table is the descriptor table: every parameter, its default (the
+//! bundled file), its range and its description. On a mismatch this test prints the table to
+//! paste.
+
+use pta_walker::params::{ParamKind, DESCRIPTORS};
+use pta_walker::Params;
+
+fn expected_table() -> String {
+    let p = Params::bundled().expect("bundled");
+    let mut s = String::from("| parameter | type | default | range | live | description |\n|---|---|---|---|---|---|\n");
+    for d in DESCRIPTORS {
+        let default = p.get(d.name).map(|v| pta_walker::params::value_to_yaml(&v)).unwrap_or_default();
+        let range = match (d.kind, d.range) {
+            (_, Some((lo, hi))) => format!("{lo} .. {hi}"),
+            _ => String::new(),
+        };
+        let kind = match d.kind {
+            ParamKind::Bool => "bool",
+            ParamKind::Integer => "int",
+            ParamKind::Double => "double",
+            ParamKind::String => "string",
+            ParamKind::StringArray => "string[]",
+        };
+        let live = if d.read_only { "no" } else { "yes" };
+        s.push_str(&format!(
+            "| `{}` | {kind} | `{}` | {range} | {live} | {} |\n",
+            d.name,
+            default.replace('|', "\\|"),
+            d.description.replace('|', "\\|")
+        ));
+    }
+    s
+}
+
+#[test]
+fn readme_parameter_table_matches_the_descriptors() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md");
+    let table = expected_table();
+    assert!(
+        readme.contains(&table),
+        "README.md's parameter table is out of date; it should contain:\n\n{table}"
+    );
+}
