@@ -22,13 +22,15 @@ def test_paper_terrains():
     (rise,) = e1.terrain
     assert rise["pos"][0] - rise["size"][0] / 2 == pytest.approx(0.06)       # edge 6 cm ahead
     assert rise["pos"][2] + rise["size"][2] / 2 == pytest.approx(0.01)       # 1 cm high
-    assert e1.node_parameters["gait.ts"] == 5.0 and e1.node_parameters["gait.ls"] == 0.10
+    assert e1.node_parameters["gait.single_support_duration"] == 5.0
+    assert e1.node_parameters["gait.step_length"] == 0.10
     e2 = scenario.load("paper-exp2")
     assert len(e2.terrain) >= 3
     for b in e2.terrain:
         assert b["size"] == pytest.approx([0.10, 0.08, 0.02])
         assert 0.15 - 1e-9 <= b["pos"][0] - 0.05 and b["pos"][0] + 0.05 <= 0.50 + 1e-9
-    assert scenario.load("fast-flat").node_parameters["gait.ts"] == 1.0
+    assert scenario.load("fast-flat").node_parameters["gait.single_support_duration"] == 1.0
+    assert scenario.load("flat").steps == 20
 
 
 def write(tmp_path, name, data):
@@ -37,7 +39,7 @@ def write(tmp_path, name, data):
     return p
 
 
-GOOD = {"name": "x", "run": {"duration_s": 5.0}}
+GOOD = {"name": "x", "run": {"duration_s": 5.0}, "command": {"steps": 1}}
 
 
 @pytest.mark.parametrize("patch, key", [
@@ -51,8 +53,19 @@ GOOD = {"name": "x", "run": {"duration_s": 5.0}}
     ({"terrain": [{"pos": [0, 0, 0]}]}, "terrain[0].size: required key missing"),
     ({"terrain": [{"name": "a", "pos": [0, 0, 0], "size": [1, 1, 1]},
                   {"name": "a", "pos": [0, 0, 0], "size": [1, 1, 1]}]}, "terrain[1].name"),
-    ({"command": {"forward_speed_mps": 0.1, "steps": 3}}, "command: exactly one of"),
+    ({"command": {"forward_speed_mps": 0.1, "steps": 3}}, "command.forward_speed_mps: unknown key"),
     ({"command": {"steps": 2.5}}, "command.steps: expected an integer"),
+    ({"command": {"steps": 0}}, "command.steps: must be >= 1"),
+    ({"command": {}}, "command.steps: required key missing"),
+    ({"node_parameters": {"gait.ts": 5.0}}, "node_parameters.gait.ts: not a pta_walker parameter"),
+    ({"node_parameters": {"gait.single_support_duraton": 5.0}},
+     "did you mean gait.single_support_duration"),
+    ({"node_parameters": {"gait.single_support_duration": "5"}},
+     "node_parameters.gait.single_support_duration: expected a double"),
+    ({"node_parameters": {"control.window_points": 2.5}},
+     "node_parameters.control.window_points: expected an integer"),
+    ({"node_parameters": {"command.steps": 3}}, "node_parameters.command.steps: not settable here"),
+    ({"node_parameters": {"use_sim_time": True}}, "node_parameters.use_sim_time: not settable here"),
     ({"contact": {"solref": [0.0005, 1.0]}}, "contact.solref: time constant"),
     ({"contact": {"cone": "round"}}, "contact.cone: must be one of"),
     ({"servo": {"kp": True}}, "servo.kp: expected a number"),
@@ -90,10 +103,41 @@ def test_unknown_scenario_lists_available():
     assert "unknown scenario 'nope'" in str(ei.value) and "paper-exp1" in str(ei.value)
 
 
-def test_free_form_node_parameters_pass_through(tmp_path):
-    data = dict(GOOD, node_parameters={"gait.ts": 2.0, "sensors.left_frames": ["a", "b", "c"]})
+def test_node_parameters_dotted_or_nested(tmp_path):
+    data = dict(GOOD, node_parameters={"gait.single_support_duration": 3, "gait": {"swing_height": 0.04},
+                                       "sensors.left_frames": ["a", "b", "c"]})
     sc = scenario.load(str(write(tmp_path, "x", data)))
-    assert sc.node_parameters == {"gait.ts": 2.0, "sensors.left_frames": ["a", "b", "c"]}
+    # flattened; an integer for a double parameter becomes a float
+    assert sc.node_parameters == {"gait.single_support_duration": 3.0, "gait.swing_height": 0.04,
+                                  "sensors.left_frames": ["a", "b", "c"]}
+    assert isinstance(sc.node_parameters["gait.single_support_duration"], float)
+    assert sc.node_parameter("gait.swing_height") == 0.04
+    assert sc.node_parameter("gait.step_length") == 0.10          # the node's default
+    assert sc.control_rate_hz == 200.0
+
+
+def test_node_parameters_file_is_accepted_by_the_planner(tmp_path):
+    """The written parameter file is what `pta_walker plan --params` reads: the plan changes
+    as the overrides say (Ts = 1.5 s of single support per step)."""
+    import csv
+    import os
+    import subprocess
+    from ptasim import plan
+    data = dict(GOOD, node_parameters={"gait.single_support_duration": 1.5,
+                                       "gait.double_support_duration": 0.5})
+    sc = scenario.load(str(write(tmp_path, "x", data)))
+    params = sc.write_node_params(tmp_path / "p.yaml")
+    text = params.read_text()
+    assert "/**:" in text and "single_support_duration: 1.5" in text
+    binary = plan.default_binary()
+    assert binary.is_file() and os.access(binary, os.X_OK), f"{binary}: build it first"
+    out = tmp_path / "plan.csv"
+    r = subprocess.run([str(binary), "plan", "--params", str(params), "--steps", "1",
+                        "--out", str(out)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    single = [float(x["t"]) for x in rows if x["phase"] == "single"]
+    assert max(single) - min(single) == pytest.approx(1.5, abs=0.006)
 
 
 NAMES = [j.name for j in urdf_info.load(model.DEFAULT_URDF).actuated]
@@ -159,7 +203,7 @@ def test_check_scenarios_cli(tmp_path):
                        text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert r.stdout.count("ok ") == len(scenario.available())
-    bad = write(tmp_path, "bad", {"name": "bad", "run": {"duration_s": 1}, "wind": 3})
+    bad = write(tmp_path, "bad", {"name": "bad", "run": {"duration_s": 1}, "command": {"steps": 1}, "wind": 3})
     r = subprocess.run([sys.executable, str(here / "check_scenarios.py"), "flat", str(bad)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 2

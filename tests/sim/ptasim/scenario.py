@@ -9,10 +9,10 @@ Top-level keys (all but `name` and `run` optional):
     start:                     # where and how the robot starts (before the first trajectory)
       xy: [0.0, 0.0]           # midpoint of the two sole frames, world, m
       joint_positions: {l_knee: 0.6, ...}   # rad, URDF joint names; others 0
-    node_parameters: {...}     # free-form: ROS parameters for the pta_walker node
-    command:                   # exactly one of
-      forward_speed_mps: 0.02  #   cmd_vel.linear.x
-      steps: 6                 #   a number of steps
+    node_parameters:           # overrides of the pta_walker node's parameters (dotted names
+      gait.single_support_duration: 5.0   # or nested), checked against params/dany_walker.yaml
+    command:
+      steps: 6                 # the node walks this many steps (command.steps), then stands
     run:
       duration_s: 60           # simulated time bound (required)
       settle_s: 1.0            # the robot stands in its start pose this long first
@@ -35,7 +35,7 @@ from pathlib import Path
 
 import yaml
 
-from . import settings
+from . import nodeparams, settings
 
 SCENARIO_DIR = Path(__file__).resolve().parents[1] / "scenarios"
 
@@ -129,8 +129,8 @@ class DictOf(_T):
 
 
 class Struct(_T):
-    def __init__(self, fields: dict, required=(), one_of=None):
-        self.fields, self.required, self.one_of = fields, set(required), one_of
+    def __init__(self, fields: dict, required=()):
+        self.fields, self.required = fields, set(required)
 
     def check(self, v, where):
         if v is None:
@@ -146,11 +146,6 @@ class Struct(_T):
         for k in self.required:
             if k not in v:
                 raise ScenarioError(f"{where + '.' if where else ''}{k}: required key missing")
-        if self.one_of:
-            present = [k for k in self.one_of if k in v]
-            if len(present) != 1:
-                raise ScenarioError(f"{where}: exactly one of {list(self.one_of)} is required, "
-                                    f"got {present or 'none'}")
         return out
 
 
@@ -175,8 +170,7 @@ SCHEMA = Struct({
     "terrain": ListOf(_BOX),
     "start": Struct({"xy": Vec(2), "joint_positions": DictOf(Num())}),
     "node_parameters": AnyDict(),
-    "command": Struct({"forward_speed_mps": Num(), "steps": Int(lo=0)},
-                      one_of=("forward_speed_mps", "steps")),
+    "command": Struct({"steps": Int(lo=1)}, required=("steps",)),
     "run": Struct({"duration_s": Num(0, lo_open=True), "settle_s": Num(0),
                    "stop_after_steps": Int(lo=1)}, required=("duration_s",)),
     "contact": Struct({"solref": Vec(2), "solimp": Vec(5), "friction": Vec(3, Num(0)),
@@ -190,7 +184,7 @@ SCHEMA = Struct({
     "fall": Struct({"min_base_height_m": Num(), "max_tilt_rad": Num(0, lo_open=True),
                     "stop_after_s": Num(0)}),
     "seed": Int(lo=0),
-}, required=("name", "run"))
+}, required=("name", "run", "command"))
 
 # groups that override settings.defaults()
 SETTINGS_GROUPS = ("contact", "servo", "sensors", "contact_state", "fall")
@@ -218,6 +212,27 @@ class Scenario:
             cfg[g].update(vals)
         return cfg
 
+    @property
+    def steps(self) -> int:
+        return int(self.command["steps"])
+
+    def node_parameter(self, name: str):
+        """The value the node runs with: the scenario's override, else the node's default."""
+        return nodeparams.effective(self.node_parameters)[name]
+
+    @property
+    def control_rate_hz(self) -> float:
+        return float(self.node_parameter("control.rate_hz"))
+
+    def write_node_params(self, path) -> Path:
+        """The scenario's node_parameters as a ROS 2 parameter file (only the overrides), for
+        `pta_walker plan --params F` and `pta_walker --ros-args --params-file F`."""
+        return nodeparams.write_params_file(
+            self.node_parameters, path,
+            comment=f"pta_walker parameter overrides of scenario '{self.name}'"
+                    + (f" ({self.path})" if self.path else "")
+                    + "\nwritten by tests/sim/ptasim/scenario.py; defaults: params/dany_walker.yaml")
+
 
 def from_dict(raw, source: str = "<dict>") -> Scenario:
     try:
@@ -241,12 +256,16 @@ def from_dict(raw, source: str = "<dict>") -> Scenario:
         if nm in names or nm == "floor":
             raise ScenarioError(f"{source}: terrain[{i}].name: '{nm}' is used twice (or is 'floor')")
         names.add(nm)
+    try:
+        node_params = nodeparams.check(v.get("node_parameters", {}))
+    except nodeparams.NodeParamError as exc:
+        raise ScenarioError(f"{source}: node_parameters.{exc}") from None
     run = v["run"]
     start = v.get("start", {})
     return Scenario(
         name=v["name"], path=None, description=v.get("description", ""),
         terrain=v.get("terrain", []), start_xy=tuple(start.get("xy", (0.0, 0.0))),
-        start_joints=start.get("joint_positions", {}), node_parameters=v.get("node_parameters", {}),
+        start_joints=start.get("joint_positions", {}), node_parameters=node_params,
         command=v.get("command", {}), duration_s=run["duration_s"],
         settle_s=run.get("settle_s", 1.0), stop_after_steps=run.get("stop_after_steps"),
         overrides={g: v[g] for g in SETTINGS_GROUPS if g in v}, seed=v.get("seed", 0))

@@ -2,9 +2,9 @@
 name: fast-flat
 description: Flat floor, Ts = 1 s.
 terrain: []
-node_parameters:               # provisional names (see flat.yaml)
-  gait.ts: 1.0
-  gait.ls: 0.10
+node_parameters:
+  gait.single_support_duration: 1.0   # Ts, s
+  gait.step_length: 0.10              # Ls, m
 command:
   steps: 10
 run:

@@ -4,7 +4,7 @@ description: Flat floor, default gait, 0.1 N sensor noise.
 terrain: []
 node_parameters: {}
 command:
-  forward_speed_mps: 0.02
+  steps: 10
 run:
   duration_s: 60.0
   settle_s: 1.0

@@ -4,12 +4,12 @@
 name: flat
 description: Flat floor, default gait parameters.
 terrain: []
-# ROS parameters for the pta_walker node. Names are provisional until the node's parameter file
-# (params/dany_walker.yaml) fixes them; the simulator passes them through untouched.
+# Overrides of the pta_walker node's parameters (dotted names as in params/dany_walker.yaml,
+# checked against it); none: the node's defaults (Ts 2 s, Td 1 s, Ls 10 cm).
 node_parameters: {}
 command:
-  forward_speed_mps: 0.02      # cmd_vel.linear.x
+  steps: 20                    # the node walks 20 steps (command.steps), then stands
 run:
-  duration_s: 60.0             # walking time after settling (sim time)
+  duration_s: 90.0             # sim-time bound after settling (20 x 3 s + start and stop)
   settle_s: 1.0                # stand still in the start pose first
 seed: 0

@@ -9,9 +9,10 @@ terrain:
   - name: rise_1cm
     pos: [1.06, 0.0, 0.005]    # centre: x from 0.06 to 2.06, y from -0.5 to 0.5, z from 0 to 0.01
     size: [2.0, 1.0, 0.01]
-node_parameters:               # provisional names (see flat.yaml)
-  gait.ts: 5.0                 # single-support time Ts, s
-  gait.ls: 0.10                # step length Ls, m
+node_parameters:
+  gait.single_support_duration: 5.0   # Ts, s (paper 5.1.1)
+  gait.double_support_duration: 2.0   # Td, s (not in the paper)
+  gait.step_length: 0.10              # Ls, m
 command:
   steps: 6
 run:

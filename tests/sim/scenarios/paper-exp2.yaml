@@ -16,10 +16,10 @@ terrain:
   - {name: b2, pos: [0.33, -0.056, 0.01], size: [0.10, 0.08, 0.02]}
   - {name: b3, pos: [0.42, 0.10, 0.01], size: [0.10, 0.08, 0.02]}
   - {name: b4, pos: [0.45, -0.02, 0.01], size: [0.10, 0.08, 0.02]}
-node_parameters:               # provisional names (see flat.yaml)
-  gait.ts: 5.0                 # single-support time Ts, s
-  gait.ls: 0.10                # step length Ls, m
-  gait.step_height: 0.035      # swing apex above the stance sole, m (must clear the 2 cm blocks)
+node_parameters:
+  gait.single_support_duration: 5.0   # Ts, s (paper 5.1.2)
+  gait.double_support_duration: 2.0   # Td, s (not in the paper)
+  gait.step_length: 0.10              # Ls, m
 command:
   steps: 10
 run:
