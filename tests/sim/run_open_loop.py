@@ -2,6 +2,13 @@
 """Play a walk plan CSV open loop in the MuJoCo simulation and write a JSON report.
 
   run_open_loop.py walk.csv --scenario flat --report out.json [--trace out.npz]
+  run_open_loop.py --plan --scenario paper-exp1 --report out.json [--steps N] [--binary PATH]
+
+With --plan the plan is made here by the node's own planner: the scenario's node_parameters are
+written as a ROS 2 parameter file and `pta_walker plan --params F --steps N --rate R --out CSV`
+runs (N: --steps, else the scenario's command.steps; R: the scenario's control.rate_hz); the
+parameter file and the CSV are kept next to the report (<report stem>.params.yaml/.plan.csv) and
+the planner's summary goes into the report under "plan_summary".
 
 The CSV is what `pta_walker plan --out walk.csv` writes: a header with `t` and one column per
 URDF joint (rad), one row per control tick. The robot starts in the plan's first pose, stands
@@ -21,7 +28,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from ptasim import csvplan, model, openloop, scenario  # noqa: E402
+from ptasim import csvplan, model, openloop, plan, scenario  # noqa: E402
 from ptasim.follower import TrajectoryError  # noqa: E402
 from ptasim.model import ModelError  # noqa: E402
 from ptasim.urdf_info import UrdfError  # noqa: E402
@@ -29,12 +36,18 @@ from ptasim.urdf_info import UrdfError  # noqa: E402
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("csv", help="plan CSV")
+    ap.add_argument("csv", nargs="?", help="plan CSV (or --plan)")
+    ap.add_argument("--plan", action="store_true",
+                    help="make the plan with `pta_walker plan` from the scenario's node_parameters")
+    ap.add_argument("--steps", type=int, help="with --plan: steps (default: the scenario's command.steps)")
+    ap.add_argument("--binary", help="with --plan: the pta_walker binary "
+                                     "(default: $PTA_WALKER_BIN or target/release/pta_walker)")
     ap.add_argument("--scenario", default="flat", help="scenario name (tests/sim/scenarios) or .yaml path")
     ap.add_argument("--report", required=True, help="JSON report to write")
     ap.add_argument("--trace", help="also write the recorded run (npz) for render.py / plots.py")
     ap.add_argument("--duration", type=float, help="s after settling (default: min(scenario, plan + 1 s))")
-    ap.add_argument("--window-points", type=int, default=10, help="points per window (default 10)")
+    ap.add_argument("--window-points", type=int,
+                    help="points per window (default: the scenario's control.window_points)")
     ap.add_argument("--accelerations", action="store_true",
                     help="send the CSV's <joint>.acc columns (quintic interpolation)")
     ap.add_argument("--fixed-base", type=float, metavar="HEIGHT",
@@ -46,17 +59,38 @@ def main(argv=None) -> int:
     if args.duration is not None and args.duration <= 0:
         print("error: --duration must be > 0", file=sys.stderr)
         return 2
+    if bool(args.csv) == bool(args.plan):
+        print("error: give either a plan CSV or --plan", file=sys.stderr)
+        return 2
+    if not args.plan and (args.steps is not None or args.binary):
+        print("error: --steps and --binary go with --plan", file=sys.stderr)
+        return 2
+    if args.steps is not None and args.steps < 1:
+        print("error: --steps must be >= 1", file=sys.stderr)
+        return 2
+    plan_extra = {}
     try:
         sc = scenario.load(args.scenario)
-        sim, extra = openloop.run(args.csv, sc, duration_s=args.duration,
-                                  window_points=args.window_points,
+        csv_path = args.csv
+        if args.plan:
+            rep_path = Path(args.report)
+            # named after the report (several runs may share a directory)
+            csv_path, params_path, summary = plan.make(
+                sc, rep_path.parent, binary=args.binary, steps=args.steps,
+                urdf=args.urdf if args.urdf != str(model.DEFAULT_URDF) else None,
+                stem=rep_path.with_suffix("").name)
+            plan_extra = {"plan_summary": summary, "plan_params_file": str(params_path)}
+        window_points = args.window_points or int(sc.node_parameter("control.window_points"))
+        sim, extra = openloop.run(csv_path, sc, duration_s=args.duration,
+                                  window_points=window_points,
                                   with_accelerations=args.accelerations,
                                   fixed_base_height=args.fixed_base, max_wall_s=args.max_wall,
                                   urdf_path=args.urdf)
-    except (scenario.ScenarioError, csvplan.PlanError, ModelError, UrdfError, TrajectoryError,
-            ValueError) as exc:
+    except (scenario.ScenarioError, csvplan.PlanError, plan.PlanCommandError, ModelError, UrdfError,
+            TrajectoryError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    extra.update(plan_extra)
     rep = sim.report(extra)
     Path(args.report).write_text(json.dumps(rep, indent=2) + "\n")
     if args.trace:
