@@ -10,6 +10,9 @@ Definitions (also written into the report under "definitions"):
   contact instant (positive = descending): the paper's m7 velocity (Table 2).
 - touchdown_peak_force_ratio: the sole's largest normal force within impact_window_s after the
   contact instant, divided by the robot's static weight (total mass x 9.81).
+- touchdown_events[].apex_z_m: the highest the sole frame got between the foot unloading and
+  this touchdown (swing clearance as achieved; the plan's apex is swing_height above the ground).
+- Single support (for the *_single_support fractions): exactly one foot loaded.
 - Measured ZMP: the CoP of all six sensor readings (as published, noise included), world xy,
   sampled at the sensor rate while their sum is above on_fraction x weight. Support polygon:
   the sole rectangles (collision box bottom faces) of the loaded feet, their convex hull in
@@ -54,6 +57,7 @@ class Recorder:
         self._prev_z = {s: None for s in self.sides}
         self._prev_p = {s: None for s in self.sides}
         self._run = {s: None for s in self.sides}       # contact-run candidate
+        self._apex = {s: None for s in self.sides}      # highest sole z since the foot unloaded
         self._open: list[dict] = []                     # events still collecting their peak
         self.first_nonfoot_contact_t = None
 
@@ -93,6 +97,8 @@ class Recorder:
             if self._run[s] is not None and t0 <= self._run[s]["t"] + self.window + 1e-9:
                 self._run[s]["peak"] = max(self._run[s]["peak"], c.normal_force)
             ld = sim.loaded[s]
+            if not ld and self._apex[s] is not None:
+                self._apex[s] = max(self._apex[s], float(p[2]))
             if ld and not self._prev_loaded[s]:
                 off = self._off_since[s]
                 if off is not None and t0 - off >= self.min_air - 1e-9 and not sim.fell:
@@ -100,11 +106,13 @@ class Recorder:
                     ev = {"foot": s, "t_contact": run["t"], "t_loaded": t0,
                           "vz": float(run["v"][2]), "speed": float(np.linalg.norm(run["v"])),
                           "peak_n": run["peak"], "run": run,
-                          "sole_xy": [float(p[0]), float(p[1])], "sole_z": float(p[2])}
+                          "sole_xy": [float(p[0]), float(p[1])], "sole_z": float(p[2]),
+                          "apex_z": self._apex[s], "t_unloaded": off}
                     self.events.append(ev)
                     self._open.append(ev)
             if not ld and self._prev_loaded[s]:
                 self._off_since[s] = t0
+                self._apex[s] = float(p[2])
             self._prev_loaded[s] = ld
             self._prev_touch[s] = c.touching
             self._prev_p[s] = p
@@ -165,8 +173,10 @@ def _f(x):
     return x if math.isfinite(x) else None
 
 
-def _margin_stats(margins: np.ndarray, t: np.ndarray, t_end: float):
+def _margin_stats(margins: np.ndarray, t: np.ndarray, t_end: float, where=None):
     sel = (t <= t_end) & np.isfinite(margins)
+    if where is not None:
+        sel &= where
     m = margins[sel]
     if len(m) == 0:
         return None, None, 0
@@ -201,6 +211,11 @@ def build_report(sim, extra: dict) -> dict:
     st = a["sensor_t"]
     zin, zmin, zn = _margin_stats(a["zmp_margin"], st, t_end)
     cin, cmin, _ = _margin_stats(a["cop_margin"], st, t_end)
+    single = (a["loaded_sensor_t"].sum(axis=1) == 1) if len(st) else np.zeros(0, bool)
+    zin1, zmin1, zn1 = _margin_stats(a["zmp_margin"], st, t_end, single)
+    cin1, cmin1, _ = _margin_stats(a["cop_margin"], st, t_end, single)
+    speeds = {n: v["max_speed_radps"] for n, v in per_joint.items()}
+    fastest = max(speeds, key=lambda n: speeds[n] or 0.0) if speeds else None
     clipped = np.array(rec.clipped) if rec.clipped else np.zeros((0, 2), bool)
     sim_time = float(sim.t)
     base = a["base_pos"]
@@ -216,7 +231,9 @@ def build_report(sim, extra: dict) -> dict:
         "touchdown_events": [{"foot": e["foot"], "t_contact_s": _f(e["t_contact"]),
                               "t_loaded_s": _f(e["t_loaded"]), "vz_mps": _f(e["vz"]),
                               "speed_mps": _f(e["speed"]), "peak_force_n": _f(e["peak_n"]),
-                              "sole_xy_m": e["sole_xy"], "sole_z_m": _f(e["sole_z"])}
+                              "sole_xy_m": e["sole_xy"], "sole_z_m": _f(e["sole_z"]),
+                              "t_unloaded_s": _f(e["t_unloaded"]),
+                              "apex_z_m": _f(e["apex_z"]) if e["apex_z"] is not None else None}
                              for e in events],
         "zmp_inside_fraction": zin,
         "zmp_min_margin_m": zmin,
@@ -225,6 +242,11 @@ def build_report(sim, extra: dict) -> dict:
         if len(st) else 0,
         "contact_cop_inside_fraction": cin,
         "contact_cop_min_margin_m": cmin,
+        "zmp_inside_fraction_single_support": zin1,
+        "zmp_min_margin_single_support_m": zmin1,
+        "zmp_samples_single_support": zn1,
+        "contact_cop_inside_fraction_single_support": cin1,
+        "contact_cop_min_margin_single_support_m": cmin1,
         # among the sensor samples where that foot was loaded
         "sensor_cop_clipped_fraction": {
             s: (_f(np.mean(clipped[a["loaded_sensor_t"][:, i].astype(bool), i]))
@@ -235,6 +257,8 @@ def build_report(sim, extra: dict) -> dict:
             "max_abs_rad": _f(np.max(np.abs(err))) if err.size else None,
             "per_joint": per_joint,
         },
+        "max_joint_speed_radps": speeds[fastest] if fastest else None,
+        "max_joint_speed_joint": fastest,
         "first_nonfoot_ground_contact_s": _f(rec.first_nonfoot_contact_t)
         if rec.first_nonfoot_contact_t is not None else None,
         "base_start_xyz_m": [_f(v) for v in base[0]] if len(base) else None,
