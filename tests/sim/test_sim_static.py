@@ -61,3 +61,26 @@ def test_static_cop_equals_com_projection_off_centre(flat, pose):
     # both soles' CoPs lie inside their sensor triangles here, so the sensors see it exactly
     assert not any(r.clipped for r in sim.readings.values())
     assert np.linalg.norm(zmp - com) < 1e-3
+
+
+def test_external_sensor_sampling_changes_no_trajectory(flat):
+    """sample_sensors() (the lockstep driver's per-tick reading) runs mj_forward between steps:
+    the motion must stay bit-identical to a run without it, and the reading must describe the
+    current state (forces sum to the weight when standing)."""
+    import numpy as np
+    from ptasim.sim import Simulation
+    from sim_helpers import crouch_joints
+    a = Simulation(flat, initial_joints=crouch_joints())
+    b = Simulation(flat, initial_joints=crouch_joints(), sensor_clock="external")
+    for k in range(300):
+        if k % 5 == 0:
+            fp = b.sample_sensors()
+            assert set(fp) == {"left", "right"} and all(v[1] == b.t for v in fp.values())
+        a.step()
+        b.step()
+    assert np.array_equal(a.d.qpos, b.d.qpos) and np.array_equal(a.d.qvel, b.d.qvel)
+    fp = b.sample_sensors()
+    total = sum(sum(v[2]) for v in fp.values())
+    assert abs(total - b.sm.weight_n) < 0.01 * b.sm.weight_n
+    # internal sampling is off: the recorder only has the explicit samples
+    assert len(b.rec.st) == 61

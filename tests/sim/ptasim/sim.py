@@ -20,8 +20,14 @@ from .sensors import FootContact, FootReading, SensorModel, foot_contacts
 class Simulation:
     def __init__(self, scenario: Scenario, initial_joints: dict | np.ndarray | None = None,
                  urdf_path: str | Path = model.DEFAULT_URDF, duration_s: float | None = None,
-                 fixed_base_height: float | None = None):
-        """`duration_s`: walk time after settling (default: the scenario's run.duration_s)."""
+                 fixed_base_height: float | None = None, sensor_clock: str = "internal"):
+        """`duration_s`: walk time after settling (default: the scenario's run.duration_s).
+        `sensor_clock`: "internal" samples the foot sensors at sensors.rate_hz inside step();
+        "external" leaves it to the driver, which calls sample_sensors() when it wants a
+        reading (the lockstep ROS driver: once per control tick, of the state at that tick)."""
+        if sensor_clock not in ("internal", "external"):
+            raise ValueError(f"sensor_clock must be 'internal' or 'external', got {sensor_clock!r}")
+        self.sensor_clock = sensor_clock
         self.scenario = scenario
         self.duration_s = scenario.duration_s if duration_s is None else float(duration_s)
         self.fixed_base_height = fixed_base_height
@@ -120,7 +126,7 @@ class Simulation:
             mujoco.mj_step(m, d)
             # after mj_step, kinematics and contacts are those of the state at t0
             self._refresh_contacts()
-            sensor_due = t0 + 1e-9 >= self._next_sensor_t
+            sensor_due = self.sensor_clock == "internal" and t0 + 1e-9 >= self._next_sensor_t
             if sensor_due:
                 self.readings = self.sensor_model.read(self.contacts)
                 self.readings_stamp = t0
@@ -144,6 +150,18 @@ class Simulation:
             if not np.all(np.isfinite(d.qpos)):
                 raise FloatingPointError(f"simulation diverged at t = {t0:.3f} s")
         self._wall += _time.perf_counter() - w0
+
+    def sample_sensors(self) -> dict[str, tuple[str, float, list[float]]]:
+        """Read the foot sensors now, from the contacts of the current state (not those of the
+        state one physics step ago that step() leaves behind), record the sample like step()
+        does, and return foot_pressure(). mj_forward only recomputes derived quantities from
+        the state; the next mj_step recomputes them itself, so this changes no trajectory."""
+        mujoco.mj_forward(self.m, self.d)
+        self._refresh_contacts()        # contacts and loaded flags of this state
+        self.readings = self.sensor_model.read(self.contacts)
+        self.readings_stamp = self.t
+        self.rec.log_sensors(self.t)
+        return self.foot_pressure()
 
     def done(self) -> bool:
         """True once the run should stop: fall (+ grace), step count reached, or duration."""
