@@ -32,7 +32,7 @@ fake.pressure_wait_s (default 0.5), fake.plan_binary.
 
 from __future__ import annotations
 
-import math
+import array
 import os
 import sys
 import tempfile
@@ -110,6 +110,11 @@ class FakeWalker:
         self.q, self.t = p.q, p.t
         self.qd = np.gradient(self.q, self.t, axis=0)
         self.qdd = np.gradient(self.qd, self.t, axis=0)
+        # message arrays made once (array('d') fields skip rosidl's per-element checks)
+        def arrays(m):
+            return [array.array("d", row.tobytes()) for row in np.ascontiguousarray(m, dtype=float)]
+        self.q_a, self.qd_a, self.qdd_a = arrays(self.q), arrays(self.qd), arrays(self.qdd)
+        self.zero_a = array.array("d", bytes(8 * len(self.names)))
         ex = p.extra
         self.phase = ex["phase"]
         self.support = ex["support"]
@@ -203,6 +208,9 @@ class FakeWalker:
     def tick(self, k: int):
         from builtin_interfaces.msg import Duration, Time
         from trajectory_msgs.msg import JointTrajectoryPoint
+        if not hasattr(self, "_tfs"):
+            self._tfs = [Duration(sec=d // 1_000_000_000, nanosec=d % 1_000_000_000)
+                         for d in ((i + 1) * self.dt_ns for i in range(self.n_points))]
         t_ns = k * self.dt_ns
         if self.stop_at >= 0 and t_ns * 1e-9 >= self.stop_at - 1e-12:
             return
@@ -210,21 +218,18 @@ class FakeWalker:
         last = len(self.t) - 1
         msg = self.JointTrajectory()
         msg.header.stamp = stamp
-        msg.joint_names = list(self.names)
+        msg.joint_names = self.names
+        points = []
         for i in range(self.n_points):
             r = k - self.first_tick + i + 1
-            pt = JointTrajectoryPoint()
             if r <= last:
-                pt.positions = self.q[r].tolist()
-                pt.velocities = self.qd[r].tolist()
-                pt.accelerations = self.qdd[r].tolist()
+                pt = JointTrajectoryPoint(positions=self.q_a[r], velocities=self.qd_a[r],
+                                          accelerations=self.qdd_a[r], time_from_start=self._tfs[i])
             else:
-                pt.positions = self.q[last].tolist()
-                pt.velocities = [0.0] * len(self.names)
-                pt.accelerations = [0.0] * len(self.names)
-            d_ns = (i + 1) * self.dt_ns
-            pt.time_from_start = Duration(sec=d_ns // 1_000_000_000, nanosec=d_ns % 1_000_000_000)
-            msg.points.append(pt)
+                pt = JointTrajectoryPoint(positions=self.q_a[last], velocities=self.zero_a,
+                                          accelerations=self.zero_a, time_from_start=self._tfs[i])
+            points.append(pt)
+        msg.points = points
         self.pub_traj.publish(msg)
         self.pub_state.publish(self.state(k, t_ns, stamp))
         self.answered += 1
@@ -283,6 +288,10 @@ def main(argv=None) -> int:
     argv = list(sys.argv if argv is None else argv)
     rclpy.init(args=argv)
     node = rclpy.create_node("pta_walker", automatically_declare_parameters_from_overrides=True)
+    # It keeps its own sim clock from /clock (as the real node does); rclpy's time source would
+    # only add a second /clock subscription and one more callback per tick.
+    from rclpy.parameter import Parameter
+    node.set_parameters([Parameter("use_sim_time", Parameter.Type.BOOL, False)])
     files = params_files(argv)
     try:
         fake = FakeWalker(node, files[-1] if files else None)

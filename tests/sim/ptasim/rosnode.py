@@ -46,6 +46,7 @@ a report with "completed": false and "error" is still written when the run had b
 from __future__ import annotations
 
 import argparse
+import array
 import contextlib
 import dataclasses
 import json
@@ -111,6 +112,10 @@ def _to_time_msg(ns: int):
 
 def _ns(stamp) -> int:
     return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def _darray(v) -> array.array:
+    return array.array("d", np.ascontiguousarray(v, dtype=float).tobytes())
 
 
 def _dur_s(d) -> float:
@@ -266,15 +271,15 @@ class LockstepRun:
             m = FootPressure()
             m.header.stamp = stamp
             m.header.frame_id = frame
-            m.forces = [float(f) for f in forces]
+            m.forces = array.array("d", forces)
             fps.append((side, m))
         names, q, qd, tau = self.sim.joint_state()
         js = JointState()
         js.header.stamp = stamp
-        js.name = list(names)
-        js.position = [float(x) for x in q]
-        js.velocity = [float(x) for x in qd]
-        js.effort = [float(x) for x in tau]
+        js.name = names
+        js.position = _darray(q)
+        js.velocity = _darray(qd)
+        js.effort = _darray(tau)
         clock = self._msg["Clock"]()
         clock.clock = stamp
         return fps, js, clock
