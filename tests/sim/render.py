@@ -4,6 +4,8 @@
   render.py run.npz --strip strip.png [--gif run.gif] [--mp4 run.mp4] [--plots DIR]
 
 --strip: N frames (default 6) evenly spaced over the run, side by side, time-stamped.
+--from / --to S: only that part of the run (sim time, s) for the strip and the animation
+(close-ups of a touchdown or a fall).
 --gif / --mp4: an animation with a camera following the robot from its right side (x runs
 left to right). MP4 needs imageio's ffmpeg plugin (imageio-ffmpeg); without it the MP4 is
 skipped with a message and the exit status stays 0 if the other outputs were written.
@@ -93,9 +95,14 @@ def render(tr, args):
             dr.text((8, 6), txt, fill=(0, 0, 0))
         return img
 
+    sel = np.nonzero((st >= args.t_from - 1e-9) & (st <= args.t_to + 1e-9))[0]
+    if len(sel) == 0:
+        raise BadInput(f"no frames between {args.t_from} and {args.t_to} s "
+                       f"(the trace covers {st[0]:.2f} .. {st[-1]:.2f} s)")
+    lo, hi = int(sel[0]), int(sel[-1])
     written = []
     if args.strip:
-        idx = np.linspace(0, len(qpos) - 1, args.frames).round().astype(int)
+        idx = np.linspace(lo, hi, args.frames).round().astype(int)
         imgs = [frame(i) for i in idx]
         strip = Image.new("RGB", (W * len(imgs), H), (255, 255, 255))
         for k, im in enumerate(imgs):
@@ -107,9 +114,9 @@ def render(tr, args):
     if args.gif or args.mp4:
         dt = float(np.median(np.diff(st))) if len(st) > 1 else 0.01
         step = max(1, int(round(args.speed / (args.fps * dt))))
-        idx = list(range(0, len(qpos), step))
+        idx = list(range(lo, hi + 1, step))
         if len(idx) > args.max_frames:
-            idx = list(np.linspace(0, len(qpos) - 1, args.max_frames).round().astype(int))
+            idx = list(np.linspace(lo, hi, args.max_frames).round().astype(int))
         frames = [frame(i) for i in idx]
         if args.gif:
             frames[0].save(args.gif, save_all=True, append_images=frames[1:],
@@ -145,6 +152,10 @@ def main(argv=None) -> int:
     ap.add_argument("--speed", type=float, default=2.0, help="animation speed-up over sim time")
     ap.add_argument("--max-frames", type=int, default=300)
     ap.add_argument("--sites", action="store_true", help="show sole and sensor sites")
+    ap.add_argument("--from", dest="t_from", type=float, default=float("-inf"), metavar="S",
+                    help="strip/animation from this sim time on")
+    ap.add_argument("--to", dest="t_to", type=float, default=float("inf"), metavar="S",
+                    help="strip/animation up to this sim time")
     args = ap.parse_args(argv)
     if not (args.strip or args.gif or args.mp4 or args.plots):
         ap.error("nothing to do: give --strip, --gif, --mp4 and/or --plots")

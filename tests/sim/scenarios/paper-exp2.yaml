@@ -20,6 +20,10 @@ node_parameters:
   gait.single_support_duration: 5.0   # Ts, s (paper 5.1.2)
   gait.double_support_duration: 2.0   # Td, s (not in the paper)
   gait.step_length: 0.10              # Ls, m
+  # Suggested: 0.05 m. The swing apex runs ~9 mm low in simulation (servo sag, README): with
+  # the default 0.03 m it reaches 20.6 mm and the toe stubs the face of the 2 cm block b1 (open
+  # loop: fall at 15.8 s). 0.05 m reaches 40 mm. (0.06 m is refused by the planner.)
+  gait.swing_height: 0.05
 command:
   steps: 10
 run:
