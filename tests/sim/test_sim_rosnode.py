@@ -114,9 +114,10 @@ def test_node_that_stops_answering_ends_the_run(tmp_path):
     sc = scenario_file(tmp_path, steps=2)
     report = tmp_path / "r.json"
     t0 = time.monotonic()
-    r = subprocess.run([str(RUN_SCENARIO), str(sc), "--report", str(report), "--binary", str(FAKE),
+    # a relative --binary is relative to the caller's directory (the node runs in the repo root)
+    r = subprocess.run([str(RUN_SCENARIO), str(sc), "--report", str(report), "--binary", FAKE.name,
                         "--answer-timeout", "2", "--node-arg=-p", "--node-arg=fake.stop_answering_at:=1.0"],
-                       capture_output=True, text=True, timeout=100)
+                       capture_output=True, text=True, timeout=100, cwd=HERE)
     assert r.returncode == rosnode.EXIT_NODE, r.stderr
     assert "node did not answer at t=1.000 s" in r.stderr
     assert time.monotonic() - t0 < 60

@@ -52,6 +52,7 @@ import dataclasses
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -133,6 +134,15 @@ def window_from_msg(msg) -> Window:
     return Window(stamp=_ns(msg.header.stamp) * 1e-9, joint_names=list(msg.joint_names), points=pts)
 
 
+def resolve_binary(text: str) -> Path:
+    """An executable given on the command line: a path (relative to the current directory;
+    the node runs in the repository root) or a bare name looked up on PATH."""
+    if os.sep not in text:
+        found = shutil.which(text)
+        return Path(found) if found else Path(text).absolute()
+    return Path(text).absolute()
+
+
 def node_command(binary: Path, params_file: Path, steps: int, extra=()) -> list[str]:
     exe = [sys.executable, str(binary)] if str(binary).endswith(".py") else [str(binary)]
     return exe + ["--ros-args", "-p", "use_sim_time:=true", "--params-file", str(params_file),
@@ -162,8 +172,9 @@ class LockstepRun:
             self.joint_names = [j.name for j in urdf_info.load(opts.urdf).actuated]
         except UrdfError as exc:
             raise RunError(str(exc), EXIT_BAD_INPUT) from None
+        opts.binary = Path(opts.binary).absolute()
         try:
-            plan.check_executable(Path(opts.binary), "node binary")
+            plan.check_executable(opts.binary, "node binary")
         except plan.PlanCommandError as exc:
             raise RunError(str(exc), EXIT_BAD_INPUT) from None
         self.out_dir.mkdir(parents=True, exist_ok=True)
@@ -614,7 +625,7 @@ def main(argv=None) -> int:
     if args.render and not trace:
         Path(args.render).mkdir(parents=True, exist_ok=True)
         trace = str(Path(args.render) / (Path(args.report).with_suffix("").name + ".npz"))
-    opts = Options(binary=Path(args.binary) if args.binary else plan.default_binary(),
+    opts = Options(binary=resolve_binary(args.binary) if args.binary else plan.default_binary(),
                    plan_binary=Path(args.plan_binary) if args.plan_binary else None,
                    node_args=args.node_arg, urdf=Path(args.urdf),
                    discovery_timeout_s=args.discovery_timeout, answer_timeout_s=args.answer_timeout,
