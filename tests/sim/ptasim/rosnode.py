@@ -19,9 +19,11 @@ What a run does:
     joint_trajectory.
  4. Lockstep, per control period dt = 1 / control.rate_hz, at t_k = k dt (integer nanoseconds):
     (1) reads the foot sensors of the state at t_k and publishes foot_pressure/left|right
-        (stamp t_k, frame_id = the sole frame), joint_states, then /clock = t_k;
-    (2) spins until a JointTrajectory stamped exactly t_k has arrived (and, once the node has
-        published any WalkState, the WalkState stamped t_k), re-publishing the same sensor
+        (stamp t_k, frame_id = the sole frame), joint_states (when anyone subscribes it), then
+        /clock = t_k;
+    (2) spins until a JointTrajectory stamped exactly t_k has arrived (and, if the node has a
+        pta_walker/state publisher, the WalkState stamped t_k: at most state_timeout_s more,
+        then it is counted missing), re-publishing the same sensor
         readings and /clock every `republish_s` of wall time; gives up after `answer_timeout_s`
         of wall time ("node did not answer at t=..."), or as soon as the node process exits;
     (3) hands the window to the follower (joint_trajectory_controller semantics) and steps the
@@ -298,7 +300,7 @@ class LockstepRun:
     def _publish(self, fps, js, clock, with_state=True):
         for side, m in fps:
             self.pub_fp[side].publish(m)
-        if with_state:
+        if with_state and self.pub_js.get_subscription_count() > 0:
             self.pub_js.publish(js)
         self.pub_clock.publish(clock)
 

@@ -11,12 +11,14 @@ terrain:
     size: [2.0, 1.0, 0.01]
 node_parameters:
   gait.single_support_duration: 5.0   # Ts, s (paper 5.1.1)
-  gait.double_support_duration: 2.0   # Td, s (not in the paper; open loop 1-3 s all walk)
+  gait.double_support_duration: 2.0   # Td, s (not in the paper; open loop with the 4 cm swing
+                                      # 1 and 2 s walk, 3 s falls in the toe strike below)
   gait.step_length: 0.10              # Ls, m
-  # Suggested: the default 0.03 m swing apex runs ~9 mm low in simulation (servo sag under
-  # gravity, README), so the first swing foot's toe clips the 1 cm edge (open loop: peak 0.94 x
-  # weight on the edge; with the sag compensated and 0.03 m the trailing toe stubs it and the
-  # robot falls). 0.04 m clears it.
+  # Suggested: the swing apex runs ~9 mm low in simulation (servo sag under gravity, README):
+  # with the default 0.03 m the leading foot's toe clips the 1 cm edge mid-swing, and with the
+  # sag compensated the trailing foot's toe stubs it and the robot falls. 0.04 m lets the
+  # leading foot clear it; the trailing toe, 1 cm behind the edge at the start, still strikes
+  # it on lift-off (open loop 0.94 x weight, no fall).
   gait.swing_height: 0.04
 command:
   steps: 6
