@@ -628,7 +628,7 @@ def main(argv=None) -> int:
         Path(args.render).mkdir(parents=True, exist_ok=True)
         trace = str(Path(args.render) / (Path(args.report).with_suffix("").name + ".npz"))
     opts = Options(binary=resolve_binary(args.binary) if args.binary else plan.default_binary(),
-                   plan_binary=Path(args.plan_binary) if args.plan_binary else None,
+                   plan_binary=resolve_binary(args.plan_binary) if args.plan_binary else None,
                    node_args=args.node_arg, urdf=Path(args.urdf),
                    discovery_timeout_s=args.discovery_timeout, answer_timeout_s=args.answer_timeout,
                    max_wall_s=args.max_wall, trace=Path(trace) if trace else None)
