@@ -4,7 +4,6 @@ real node. Short walks: a few simulated seconds each."""
 
 import json
 import os
-import signal
 import subprocess
 import sys
 import time
