@@ -9,9 +9,17 @@ terrain:
   - name: rise_1cm
     pos: [1.06, 0.0, 0.005]    # centre: x from 0.06 to 2.06, y from -0.5 to 0.5, z from 0 to 0.01
     size: [2.0, 1.0, 0.01]
-node_parameters:               # provisional names (see flat.yaml)
-  gait.ts: 5.0                 # single-support time Ts, s
-  gait.ls: 0.10                # step length Ls, m
+node_parameters:
+  gait.single_support_duration: 5.0   # Ts, s (paper 5.1.1)
+  gait.double_support_duration: 2.0   # Td, s (not in the paper; open loop with the 4 cm swing
+                                      # 1 and 2 s walk, 3 s falls in the toe strike below)
+  gait.step_length: 0.10              # Ls, m
+  # Suggested: the swing apex runs ~9 mm low in simulation (servo sag under gravity, README):
+  # with the default 0.03 m the leading foot's toe clips the 1 cm edge mid-swing, and with the
+  # sag compensated the trailing foot's toe stubs it and the robot falls. 0.04 m lets the
+  # leading foot clear it; the trailing toe, 1 cm behind the edge at the start, still strikes
+  # it on lift-off (open loop 0.94 x weight, no fall).
+  gait.swing_height: 0.04
 command:
   steps: 6
 run:
