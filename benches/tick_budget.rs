@@ -11,7 +11,8 @@ use std::time::Instant;
 
 fn run(rate: f64, seconds: f64) -> Vec<f64> {
     let mut p = Params::bundled().expect("params");
-    p.set("control.rate_hz", &ParamValue::Double(rate)).expect("rate");
+    p.set("control.rate_hz", &ParamValue::Double(rate))
+        .expect("rate");
     p.command.walk_on_start = true;
     let model = Arc::new(RobotModel::from_params(&p).expect("model"));
     let mut w = Walker::new(model, p, 0.0).expect("walker");
@@ -27,7 +28,13 @@ fn run(rate: f64, seconds: f64) -> Vec<f64> {
             [true, true] => 0.5,
             _ => 1.0,
         };
-        let load = |on: bool| if on { [6.0 * share, 6.0 * share, 8.0 * share] } else { [0.0; 3] };
+        let load = |on: bool| {
+            if on {
+                [6.0 * share, 6.0 * share, 8.0 * share]
+            } else {
+                [0.0; 3]
+            }
+        };
         let (l, r) = (load(on[0]), load(on[1]));
         let start = Instant::now();
         let _ = w.accept_pressure(Side::Left, t, &l);
@@ -36,7 +43,11 @@ fn run(rate: f64, seconds: f64) -> Vec<f64> {
         times.push(start.elapsed().as_secs_f64());
     }
     assert!(w.counters().steps > 10, "the walk went on");
-    assert_eq!(w.counters().synchronous_searches, 0, "every design search spread over ticks");
+    assert_eq!(
+        w.counters().synchronous_searches,
+        0,
+        "every design search spread over ticks"
+    );
     times
 }
 

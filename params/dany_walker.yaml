@@ -40,6 +40,7 @@ pta_walker:
       lateral_sway_max: 0.02        # planner bound: y_he - y_hs [m]
       first_support: left           # stance side of the first step
       knee_bend_min: 0.3            # rad: planned steps keep the knees at least this bent
+      joint_limit_margin: 0.05      # rad of headroom inside the URDF limits (servo compensation, feedback)
     # Touchdown from the swing sole's force, and terrain adaptation.
     contact:
       touchdown_force: 2.0          # N (10 % of the robot's weight)
@@ -54,6 +55,11 @@ pta_walker:
       zmp_gain: 0.3                 # hip shift per metre of ZMP error
       max_hip_shift: 0.01           # m
       settle_time: 0.3              # s
+    # Position servos: a 20 kg cm hobby servo reaches its 2 N m stall torque about 3 degrees
+    # from its setpoint (40 N m/rad); the node adds the static joint torque / stiffness to every
+    # setpoint so that loaded joints reach their targets. 0 for stiff actuators.
+    servo:
+      stiffness: 40.0               # N m/rad
     # What cmd_vel may ask for (linear.x * T = step length, linear.y * T = lateral step).
     command:
       max_step_length: 0.10         # m

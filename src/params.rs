@@ -264,6 +264,19 @@ pub struct GaitParams {
     pub first_support: Side,
     /// Least knee bend the planner allows [rad]: the leg IK is singular at a straight knee.
     pub knee_bend_min: f64,
+    /// Headroom the planner keeps inside every joint's limits [rad], for what run time adds
+    /// to the plan (servo compensation, ZMP feedback).
+    pub joint_limit_margin: f64,
+}
+
+impl GaitParams {
+    /// What planned motions keep away from.
+    pub fn planning_limits(&self) -> crate::robot::body::PlanningLimits {
+        crate::robot::body::PlanningLimits {
+            knee_bend_min: self.knee_bend_min,
+            joint_margin: self.joint_limit_margin,
+        }
+    }
 }
 
 /// Touchdown detection and terrain adaptation from the sole forces.
@@ -286,6 +299,15 @@ pub struct FeedbackParams {
     pub settle_time: f64,
 }
 
+/// The joints' position servos.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServoParams {
+    /// Position-servo stiffness [N m/rad]: a servo holding torque tau sits tau / stiffness
+    /// short of its setpoint; the walker adds that much to every published setpoint (static
+    /// gravity torques from the URDF's masses). 0: stiff actuators, no compensation.
+    pub stiffness: f64,
+}
+
 /// What cmd_vel may ask for, and walking without it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CommandParams {
@@ -304,6 +326,7 @@ pub struct Params {
     pub gait: GaitParams,
     pub contact: ContactParams,
     pub feedback: FeedbackParams,
+    pub servo: ServoParams,
     pub command: CommandParams,
     pub record_path: String,
 }
@@ -428,6 +451,8 @@ param_table! {
      "stance side of the first step: left or right"),
     ("gait.knee_bend_min", [gait.knee_bend_min], f64, r(0.0, 1.5), false,
      "least knee bend a planned step may use [rad] (the leg IK is singular at a straight knee)"),
+    ("gait.joint_limit_margin", [gait.joint_limit_margin], f64, r(0.0, 0.5), false,
+     "headroom planned steps keep inside every joint's URDF limits [rad], for the servo compensation and the ZMP feedback"),
     ("contact.touchdown_force", [contact.touchdown_force], f64, r(0.05, 10000.0), false,
      "swing sole force [N] above which touchdown is detected"),
     ("contact.release_force", [contact.release_force], f64, r(0.0, 10000.0), false,
@@ -448,6 +473,8 @@ param_table! {
      "bound of the feedback hip shift [m]"),
     ("feedback.settle_time", [feedback.settle_time], f64, r(0.01, 10.0), false,
      "duration of the Hermite segment that moves the hip to a new feedback shift [s]"),
+    ("servo.stiffness", [servo.stiffness], f64, r(0.0, 100000.0), false,
+     "position-servo stiffness [N m/rad]; setpoints get the static joint torque / stiffness added so loaded joints reach their targets; 0: off"),
     ("command.max_step_length", [command.max_step_length], f64, r(0.0, 0.3), false,
      "largest step length cmd_vel can ask for [m]"),
     ("command.max_lateral_step", [command.max_lateral_step], f64, r(0.0, 0.1), false,
@@ -639,6 +666,7 @@ impl Params {
                 lateral_sway_max: 0.02,
                 first_support: Side::Left,
                 knee_bend_min: 0.3,
+                joint_limit_margin: 0.05,
             },
             contact: ContactParams {
                 touchdown_force: 4.0,
@@ -654,6 +682,7 @@ impl Params {
                 max_hip_shift: 0.01,
                 settle_time: 0.3,
             },
+            servo: ServoParams { stiffness: 0.0 },
             command: CommandParams {
                 max_step_length: 0.1,
                 max_lateral_step: 0.03,

@@ -122,8 +122,8 @@ fn urdf_with_empty_joint_limits() {
 fn urdf_with_a_bent_shank() {
     // The ankle no longer straight below the knee: the closed-form IK does not apply.
     let e = model_err(&BUNDLED_URDF.replacen(
-        "<origin xyz=\"0 0 -0.110\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>\n    <limit lower=\"-1.20\"",
-        "<origin xyz=\"0.02 0 -0.110\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>\n    <limit lower=\"-1.20\"",
+        "<origin xyz=\"0 0 -0.110\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>\n    <limit lower=\"-1.40\"",
+        "<origin xyz=\"0.02 0 -0.110\" rpy=\"0 0 0\"/>\n    <axis xyz=\"0 1 0\"/>\n    <limit lower=\"-1.40\"",
         1,
     ));
     assert_mentions(&e, &["left leg", "straight below"]);

@@ -7,9 +7,14 @@ use pta_walker::Params;
 
 fn expected_table() -> String {
     let p = Params::bundled().expect("bundled");
-    let mut s = String::from("| parameter | type | default | range | live | description |\n|---|---|---|---|---|---|\n");
+    let mut s = String::from(
+        "| parameter | type | default | range | live | description |\n|---|---|---|---|---|---|\n",
+    );
     for d in DESCRIPTORS {
-        let default = p.get(d.name).map(|v| pta_walker::params::value_to_yaml(&v)).unwrap_or_default();
+        let default = p
+            .get(d.name)
+            .map(|v| pta_walker::params::value_to_yaml(&v))
+            .unwrap_or_default();
         let range = match (d.kind, d.range) {
             (_, Some((lo, hi))) => format!("{lo} .. {hi}"),
             _ => String::new(),
@@ -34,7 +39,8 @@ fn expected_table() -> String {
 
 #[test]
 fn readme_parameter_table_matches_the_descriptors() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md");
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
     let table = expected_table();
     assert!(
         readme.contains(&table),

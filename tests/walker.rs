@@ -527,11 +527,17 @@ fn consecutive_windows_agree_where_they_overlap() {
             for j in 0..10 {
                 assert!(
                     (new.joints.q[j] - old.joints.q[j]).abs() < 1e-12,
-                    "t={t} joint {j}"
+                    "t={t} joint {j} at {}: {} vs {}",
+                    new.time,
+                    new.joints.q[j],
+                    old.joints.q[j]
                 );
                 assert!(
                     (new.joints.qd[j] - old.joints.qd[j]).abs() < 1e-9,
-                    "t={t} joint {j}"
+                    "t={t} joint {j} at {}: velocity {} vs {}",
+                    new.time,
+                    new.joints.qd[j],
+                    old.joints.qd[j]
                 );
             }
             compared += 1;
@@ -601,7 +607,7 @@ fn joint_targets_are_clamped_into_the_limits() {
     assert_eq!(changed, 3);
     assert_eq!(t.q[2], 0.0);
     assert_eq!((t.qd[2], t.qdd[2]), (0.0, 0.0));
-    assert!(t.q[0].is_finite() && t.q[0] >= -0.5 && t.q[0] <= 0.5);
+    assert!(t.q[0].is_finite() && t.q[0] >= -0.6 && t.q[0] <= 0.6);
     assert_eq!(t.qd[1], 6.5);
     assert!(pta_walker::robot::check_limits(&model, &t.q, &t.qd).is_ok());
 }

@@ -67,13 +67,13 @@
 
   <!-- ===================== left leg ===================== -->
   <!-- l_hip_roll: about +x at the hip joint, lw/2 = 0.056 m to the left.
-       Range +-0.50 rad (+-29 deg): the pelvis bracket stops it. -->
+       Range +-0.60 rad (+-34 deg): the pelvis bracket stops it. -->
   <joint name="l_hip_roll" type="revolute">
     <parent link="base_link"/>
     <child link="l_hip_link"/>
     <origin xyz="0 0.056 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.50" upper="0.50" effort="2.0" velocity="6.5"/>
+    <limit lower="-0.60" upper="0.60" effort="2.0" velocity="6.5"/>
   </joint>
   <link name="l_hip_link">
     <inertial>
@@ -138,13 +138,13 @@
   </link>
 
   <!-- l_ankle_pitch: about +y, l2 = 0.11 m below the knee.
-       Range -1.20 .. 1.00 rad: enough to keep the foot flat for any knee angle used in walking. -->
+       Range -1.40 .. 1.00 rad (-80 .. 57 deg): keeps the foot flat for the knee angles of walking. -->
   <joint name="l_ankle_pitch" type="revolute">
     <parent link="l_shank"/>
     <child link="l_ankle_link"/>
     <origin xyz="0 0 -0.110" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.20" upper="1.00" effort="2.0" velocity="6.5"/>
+    <limit lower="-1.40" upper="1.00" effort="2.0" velocity="6.5"/>
   </joint>
   <link name="l_ankle_link">
     <inertial>
@@ -155,13 +155,13 @@
   </link>
 
   <!-- l_ankle_roll: about +x, same point as the ankle pitch axis.
-       Range +-0.50 rad (+-29 deg), like the hip roll it mirrors. -->
+       Range +-0.60 rad (+-34 deg), like the hip roll it mirrors. -->
   <joint name="l_ankle_roll" type="revolute">
     <parent link="l_ankle_link"/>
     <child link="l_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.50" upper="0.50" effort="2.0" velocity="6.5"/>
+    <limit lower="-0.60" upper="0.60" effort="2.0" velocity="6.5"/>
   </joint>
   <!-- m1/m7: foot (ankle servo + sole plate). Its mass sits at the midpoint between the ankle
        axes and the sole; the collision box is the 0.10 x 0.08 m sole plate, bottom face at the
@@ -220,13 +220,13 @@
 
   <!-- ===================== right leg ===================== -->
   <!-- r_hip_roll: about +x at the hip joint, lw/2 = 0.056 m to the right.
-       Range +-0.50 rad (+-29 deg): the pelvis bracket stops it. -->
+       Range +-0.60 rad (+-34 deg): the pelvis bracket stops it. -->
   <joint name="r_hip_roll" type="revolute">
     <parent link="base_link"/>
     <child link="r_hip_link"/>
     <origin xyz="0 -0.056 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.50" upper="0.50" effort="2.0" velocity="6.5"/>
+    <limit lower="-0.60" upper="0.60" effort="2.0" velocity="6.5"/>
   </joint>
   <link name="r_hip_link">
     <inertial>
@@ -291,13 +291,13 @@
   </link>
 
   <!-- r_ankle_pitch: about +y, l2 = 0.11 m below the knee.
-       Range -1.20 .. 1.00 rad: enough to keep the foot flat for any knee angle used in walking. -->
+       Range -1.40 .. 1.00 rad (-80 .. 57 deg): keeps the foot flat for the knee angles of walking. -->
   <joint name="r_ankle_pitch" type="revolute">
     <parent link="r_shank"/>
     <child link="r_ankle_link"/>
     <origin xyz="0 0 -0.110" rpy="0 0 0"/>
     <axis xyz="0 1 0"/>
-    <limit lower="-1.20" upper="1.00" effort="2.0" velocity="6.5"/>
+    <limit lower="-1.40" upper="1.00" effort="2.0" velocity="6.5"/>
   </joint>
   <link name="r_ankle_link">
     <inertial>
@@ -308,13 +308,13 @@
   </link>
 
   <!-- r_ankle_roll: about +x, same point as the ankle pitch axis.
-       Range +-0.50 rad (+-29 deg), like the hip roll it mirrors. -->
+       Range +-0.60 rad (+-34 deg), like the hip roll it mirrors. -->
   <joint name="r_ankle_roll" type="revolute">
     <parent link="r_ankle_link"/>
     <child link="r_foot"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="1 0 0"/>
-    <limit lower="-0.50" upper="0.50" effort="2.0" velocity="6.5"/>
+    <limit lower="-0.60" upper="0.60" effort="2.0" velocity="6.5"/>
   </joint>
   <!-- m1/m7: foot (ankle servo + sole plate). Its mass sits at the midpoint between the ankle
        axes and the sole; the collision box is the 0.10 x 0.08 m sole plate, bottom face at the

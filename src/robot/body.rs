@@ -31,6 +31,23 @@ pub enum BodyError {
         value: f64,
         min: f64,
     },
+    #[error("joint {joint}: position {value:.4} rad within {margin} rad of its limits [{lower}, {upper}] (the planning headroom)")]
+    Headroom {
+        joint: std::sync::Arc<str>,
+        value: f64,
+        lower: f64,
+        upper: f64,
+        margin: f64,
+    },
+}
+
+/// What planned motions keep away from, beyond the URDF's limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanningLimits {
+    /// Least knee bend [rad].
+    pub knee_bend_min: f64,
+    /// Headroom inside every joint's position limits [rad].
+    pub joint_margin: f64,
 }
 
 impl RobotModel {
@@ -46,23 +63,37 @@ impl RobotModel {
         Ok(out)
     }
 
-    /// [`RobotModel::solve_legs`] for planning: also keeps both knees at least `knee_bend_min`
-    /// bent, away from the IK's singularity, where joint rates and the model ZMP blow up.
+    /// [`RobotModel::solve_legs`] for planning: also keeps both knees bent (away from the
+    /// IK's singularity, where joint rates and the model ZMP blow up) and every joint some
+    /// headroom inside its limits (for the servo compensation and the ZMP feedback, which add
+    /// to the plan at run time).
     pub fn solve_legs_for_planning(
         &self,
         base: &PointMotion,
         soles: &[PointMotion; 2],
-        knee_bend_min: f64,
+        limits: &PlanningLimits,
     ) -> Result<JointTargets, BodyError> {
         let out = self.solve_legs(base, soles)?;
         for leg in &self.legs {
             let k = leg.joints[2];
             let bend = out.q[k] * leg.geometry.signs[2];
-            if bend < knee_bend_min {
+            if bend < limits.knee_bend_min {
                 return Err(BodyError::KneeStraight {
                     joint: self.joints[k].name.clone(),
                     value: bend,
-                    min: knee_bend_min,
+                    min: limits.knee_bend_min,
+                });
+            }
+        }
+        let m = limits.joint_margin;
+        for (j, info) in self.joints.iter().enumerate() {
+            if out.q[j] < info.lower + m || out.q[j] > info.upper - m {
+                return Err(BodyError::Headroom {
+                    joint: info.name.clone(),
+                    value: out.q[j],
+                    lower: info.lower,
+                    upper: info.upper,
+                    margin: m,
                 });
             }
         }

@@ -7,6 +7,7 @@ pub mod body;
 pub mod kinematics;
 pub mod leg;
 pub mod model;
+pub mod statics;
 
 pub use body::{BodyError, JointTargets, DRIVEN_JOINTS};
 pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame, PointMotion};

@@ -29,8 +29,8 @@ pub const NODE_NAME: &str = "pta_walker";
 
 /// The parameter groups this node owns: an override in one of them that names no parameter
 /// is a typo and stops start-up (rclcpp would only warn).
-const GROUPS: [&str; 7] = [
-    "robot", "sensors", "control", "gait", "contact", "feedback", "command",
+const GROUPS: [&str; 8] = [
+    "robot", "sensors", "control", "gait", "contact", "feedback", "servo", "command",
 ];
 
 /// The declared parameters, from the descriptor table, with the bundled values as defaults.

@@ -208,6 +208,9 @@ pub struct Walker {
     last_report: Option<StepReport>,
     /// The design search for the next step to be planned.
     search: Option<DesignSearch>,
+    statics: crate::robot::statics::Statics,
+    /// Servo-sag offsets of the current window (now, then each point); reused.
+    servo_offsets: Vec<[f64; crate::robot::DRIVEN_JOINTS]>,
 }
 
 /// Measured cost of one design evaluation [s] (see the `optimise_step` benchmark), from which
@@ -267,6 +270,8 @@ impl Walker {
             events: Vec::with_capacity(16),
             last_report: None,
             search: None,
+            statics: crate::robot::statics::Statics::new(&model),
+            servo_offsets: Vec::with_capacity(params.control.window_points as usize + 1),
             pending: None,
             params,
             model,
@@ -970,20 +975,80 @@ impl Walker {
         let n = self.params.control.window_points as usize;
         let mut window = std::mem::take(&mut self.window);
         window.clear();
+        let stiffness = self.params.servo.stiffness;
+        let mut offsets = std::mem::take(&mut self.servo_offsets);
+        offsets.clear();
+        if stiffness > 0.0 {
+            let s = &self.status;
+            let soles = [s.targets.feet[0].p.coords, s.targets.feet[1].p.coords];
+            let (hip, q, support) = (s.targets.hip.p.coords, s.joints.q, s.support);
+            offsets.push(self.servo_offset(hip, &q, &soles, support, stiffness));
+        }
         let mut prev = self.status.joints;
         for k in 1..=n {
             let tk = t + k as f64 * dt;
-            let (c, _, _) = self.targets_at(tk);
+            let (c, support, _) = self.targets_at(tk);
             let hip = point_motion(&c.hip);
             let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
             let j = self.joints_for(&hip, &feet, &prev);
+            if stiffness > 0.0 {
+                offsets.push(self.servo_offset(
+                    hip.p,
+                    &j.q,
+                    &[feet[0].p, feet[1].p],
+                    support,
+                    stiffness,
+                ));
+            }
             window.push(Setpoint {
                 time: tk,
                 joints: j,
             });
             prev = j;
         }
+        if stiffness > 0.0 {
+            // One more offset past the window, so that every point's rate comes from the same
+            // central difference, whichever window it is in.
+            let tk = t + (n + 1) as f64 * dt;
+            let (c, support, _) = self.targets_at(tk);
+            let hip = point_motion(&c.hip);
+            let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+            let j = self.joints_for(&hip, &feet, &prev);
+            let soles = [feet[0].p, feet[1].p];
+            offsets.push(self.servo_offset(hip.p, &j.q, &soles, support, stiffness));
+            // Positions get the servo sag added, velocities its rate of change; then the
+            // limits, always.
+            for k in 0..window.len() {
+                let (o, lo, hi) = (offsets[k + 1], offsets[k], offsets[k + 2]);
+                let span = 2.0 * dt;
+                let j = &mut window[k].joints;
+                for i in 0..crate::robot::DRIVEN_JOINTS {
+                    j.q[i] += o[i];
+                    j.qd[i] += (hi[i] - lo[i]) / span;
+                }
+                if self.model.clamp_to_limits(j) > 0 {
+                    self.counters.clamped_setpoints += 1;
+                }
+            }
+        }
+        self.servo_offsets = offsets;
         self.window = window;
+    }
+
+    /// Static joint torques over the servo stiffness, for a pose.
+    fn servo_offset(
+        &mut self,
+        hip: nalgebra::Vector3<f64>,
+        q: &[f64; crate::robot::DRIVEN_JOINTS],
+        soles: &[nalgebra::Vector3<f64>; 2],
+        support: Support,
+        stiffness: f64,
+    ) -> [f64; crate::robot::DRIVEN_JOINTS] {
+        self.kin.update_positions(&self.model, hip, q);
+        let mut tau = [0.0; crate::robot::DRIVEN_JOINTS];
+        self.statics
+            .torques(&self.model, &self.kin, soles, support, &mut tau);
+        tau.map(|t| t / stiffness)
     }
 }
 
@@ -1082,7 +1147,7 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamErro
             ParamError::new(
                 name,
                 format!(
-                    "a walk with steps of {:.3} m forward and {:.3} m sideways needs, {t:.2} s after the start: {e}",
+                    "with these gait parameters, a walk with steps of {:.3} m forward and {:.3} m sideways (the largest {name} allows) is not possible: {t:.2} s after its start {e}",
                     cmd.length, cmd.lateral
                 ),
             )
@@ -1137,7 +1202,7 @@ fn check_walk(
             let n = (phase.duration * 100.0).ceil().max(1.0) as usize;
             for i in 0..=n {
                 let t = phase.duration * i as f64 / n as f64;
-                let m = optimize::sample_margins(model, kin, phase, t, g.knee_bend_min)
+                let m = optimize::sample_margins(model, kin, phase, t, &g.planning_limits())
                     .map_err(|e| (t0 + t, WalkCheckError::Body(e)))?;
                 if phase.kind == PhaseKind::Single && m.signed < 0.0 {
                     return Err((t0 + t, WalkCheckError::Margin(m.signed)));

@@ -23,6 +23,9 @@ const SS_SAMPLES: usize = 24;
 const DS_SAMPLES: usize = 8;
 /// Most candidate evaluations per step.
 const MAX_EVALUATIONS: usize = 240;
+/// Extra knee bend and joint headroom the search keeps over the planning limits [rad].
+const SEARCH_EXTRA_KNEE_BEND: f64 = 0.02;
+const SEARCH_EXTRA_JOINT_MARGIN: f64 = 0.01;
 /// Score of a candidate that leaves the IK or the joint limits.
 const INFEASIBLE: f64 = -1.0;
 
@@ -243,7 +246,12 @@ impl DesignSearch {
     ) -> Evaluation {
         self.evaluations += 1;
         let (ds, ss) = plan_step(&self.gait, &self.start, self.cmd, self.separation, design);
-        let knee = self.gait.knee_bend_min;
+        // The search samples a step sparsely; between samples a joint can come a little closer
+        // to a limit. Searching with a little more headroom than the dense check of
+        // `check_params` (and the planning limits) keeps its choices inside them.
+        let mut knee = self.gait.planning_limits();
+        knee.knee_bend_min += SEARCH_EXTRA_KNEE_BEND;
+        knee.joint_margin += SEARCH_EXTRA_JOINT_MARGIN;
         let mut e = Evaluation {
             ss_margin: f64::INFINITY,
             ss_margin_x: f64::INFINITY,
@@ -253,7 +261,7 @@ impl DesignSearch {
         };
         for i in 0..=DS_SAMPLES {
             let t = ds.duration * i as f64 / DS_SAMPLES as f64;
-            match sample_margins(model, kin, &ds, t, knee) {
+            match sample_margins(model, kin, &ds, t, &knee) {
                 Ok(m) => e.ds_margin = e.ds_margin.min(m.signed),
                 Err(f) => {
                     e.failure = Some(f);
@@ -263,7 +271,7 @@ impl DesignSearch {
         }
         for i in 0..=SS_SAMPLES {
             let t = ss.duration * i as f64 / SS_SAMPLES as f64;
-            match sample_margins(model, kin, &ss, t, knee) {
+            match sample_margins(model, kin, &ss, t, &knee) {
                 Ok(m) => {
                     e.ss_margin = e.ss_margin.min(m.signed);
                     e.ss_margin_x = e.ss_margin_x.min(m.x);
@@ -310,12 +318,12 @@ pub fn sample_margins(
     kin: &mut Kinematics,
     phase: &Phase,
     t: f64,
-    knee_bend_min: f64,
+    limits: &crate::robot::body::PlanningLimits,
 ) -> Result<Margins, BodyError> {
     let c = phase.eval(t);
     let hip = point_motion(&c.hip);
     let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
-    let j = model.solve_legs_for_planning(&hip, &feet, knee_bend_min)?;
+    let j = model.solve_legs_for_planning(&hip, &feet, limits)?;
     kin.update(model, &hip, &j.q, &j.qd, &j.qdd);
     let (ground, poly) = support_of(model, phase.support, &feet);
     let Some(z) = model_zmp(model, &kin.frames, ground) else {
