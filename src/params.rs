@@ -520,10 +520,12 @@ impl Params {
     }
 
     fn apply_yaml(&mut self, text: &str, file: &str, fqn: &str) -> Result<(), LoadError> {
-        let entries = parse_params_yaml(text, file)
-            .map_err(LoadError::File)?
-            .for_node(fqn);
-        if entries.is_empty() {
+        let overrides = parse_params_yaml(text, file).map_err(LoadError::File)?;
+        let addressed = overrides.nodes.iter().any(|n| {
+            n.node == "/**" || n.node == fqn || crate::ros_args::node_key_matches(&n.node, fqn)
+        });
+        let entries = overrides.for_node(fqn);
+        if !addressed {
             return Err(LoadError::NoSection {
                 file: file.to_string(),
                 node: fqn.to_string(),
@@ -842,6 +844,15 @@ mod tests {
             e.contains("s.yaml:") && e.contains("YAML syntax error"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn an_empty_section_for_the_node_is_no_error() {
+        let mut p = Params::bundled().expect("bundled");
+        let before = p.clone();
+        p.apply_yaml("/**:\n  ros__parameters: {}\n", "e.yaml", DEFAULT_NODE_FQN)
+            .expect("nothing to change");
+        assert_eq!(p, before);
     }
 
     #[test]

@@ -32,7 +32,8 @@ pub use names::{
     RemapKind, RemapRule,
 };
 pub use params_file::{
-    parse_params_yaml, parse_yaml_value, ParameterOverrides, ParamsFileError, PARAMS_KEY,
+    node_key_matches, parse_params_yaml, parse_yaml_value, ParameterOverrides, ParamsFileError,
+    PARAMS_KEY,
 };
 pub use value::ParamValue;
 

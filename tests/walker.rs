@@ -611,3 +611,80 @@ fn joint_targets_are_clamped_into_the_limits() {
     assert_eq!(t.qd[1], 6.5);
     assert!(pta_walker::robot::check_limits(&model, &t.q, &t.qd).is_ok());
 }
+
+/// A foot that bounces (loses contact for a tick) right after an early touchdown: the
+/// touchdown is decided once, no late search follows, every swing has exactly one touchdown.
+#[test]
+fn a_bounce_after_an_early_touchdown_is_not_a_second_touchdown() {
+    let (model, mut p) = setup();
+    walking(&mut p, 4);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: raised_under_second_step,
+        cop_dx: 0.0,
+    };
+    let mut events = Vec::new();
+    let mut bounce_at: Option<f64> = None;
+    let mut t = 0.0;
+    while t < 25.0 {
+        sim.feed(&mut w, t);
+        if bounce_at.is_some_and(|b| t - b < 1.5 * DT) {
+            // The landed foot's reading drops to nothing for a tick.
+            for side in Side::BOTH {
+                let f = w.status().targets.feet[side.index()].p;
+                if f.x() > 0.05 {
+                    w.accept_pressure(side, t, &[0.0, 0.0, 0.0]).expect("valid");
+                }
+            }
+        }
+        w.tick(t);
+        for e in w.events() {
+            if matches!(
+                e,
+                Event::Touchdown {
+                    kind: Touchdown::Early,
+                    ..
+                }
+            ) && bounce_at.is_none()
+            {
+                bounce_at = Some(t);
+            }
+            events.push((t, *e));
+        }
+        t += DT;
+    }
+    assert!(
+        bounce_at.is_some(),
+        "an early touchdown happened: {events:?}"
+    );
+    assert_eq!(touchdowns(&events, Touchdown::LateSearch), 0, "{events:?}");
+    let singles = events
+        .iter()
+        .filter(|(_, e)| {
+            matches!(
+                e,
+                Event::PhaseStarted {
+                    kind: PhaseKind::Single,
+                    ..
+                }
+            )
+        })
+        .count();
+    let decided = events
+        .iter()
+        .filter(|(_, e)| {
+            matches!(
+                e,
+                Event::Touchdown {
+                    kind: Touchdown::Early
+                        | Touchdown::OnTime
+                        | Touchdown::Late
+                        | Touchdown::NoContact,
+                    ..
+                }
+            )
+        })
+        .count();
+    assert_eq!(singles, 4);
+    assert_eq!(decided, singles, "one touchdown per swing: {events:?}");
+}

@@ -345,6 +345,14 @@ fn walk_node_level(
             }
             validate_node_key(path).map_err(|r| ctx.error(Some(k.at()), Some(path), r))?;
             let node = normalize_node_key(path);
+            // The node key counts as present even with nothing under it (`{}`), so that a
+            // file addressing the node with no overrides is told from one that does not.
+            if !out.nodes.iter().any(|n| n.node == node) {
+                out.nodes.push(NodeParams {
+                    node: node.clone(),
+                    params: vec![],
+                });
+            }
             match v {
                 Y::Map { entries, .. } => walk_params(entries, &node, "", ctx, out)?,
                 Y::Scalar {

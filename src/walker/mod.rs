@@ -674,7 +674,12 @@ impl Walker {
     }
 
     /// Touchdown handling in single support with live sensors. True if the timeline changed.
+    /// Each single support's end is decided once: a touchdown that cuts it, or the judgement
+    /// at its planned end (on time, search deeper, or no ground).
     fn ss_event(&mut self, cur: &Scheduled, local: f64, swing: Side) -> bool {
+        if cur.resolved {
+            return false;
+        }
         let loaded = self.contact[swing.index()];
         if !loaded {
             self.swing_released = true;
@@ -711,44 +716,51 @@ impl Walker {
                 self.landing_z = self.first_touch_z.map(|z| (swing, z));
                 let now = self.timeline.current_mut();
                 now.phase.duration = local.max(1e-6);
+                now.resolved = true;
                 self.timeline.truncate_after_current();
                 return true;
             }
             return false;
         }
-        if local >= cur.phase.duration {
-            // At the planned end the foot is on the ground it expected, at rest, and carries
-            // little until the double support shifts the weight: touching (above the release
-            // level of the hysteresis) is enough.
-            let touching = loaded || self.sole_force(swing) > c.release_force;
-            if touching {
-                self.events.push(Event::Touchdown {
-                    side: swing,
-                    kind: if cur.extended {
-                        Touchdown::Late
-                    } else {
-                        Touchdown::OnTime
-                    },
-                    at: local,
-                });
-                return false;
-            }
-            if !cur.extended && c.late_descent_max > 0.0 {
-                self.extend_descent(swing);
-                self.events.push(Event::Touchdown {
-                    side: swing,
-                    kind: Touchdown::LateSearch,
-                    at: local,
-                });
-                return true;
-            }
-            self.counters.landings_without_contact += 1;
+        if local < cur.phase.duration {
+            return false;
+        }
+        // At the planned end the foot is on the ground it expected, at rest, and carries
+        // little until the double support shifts the weight: touching (above the release
+        // level of the hysteresis) is enough.
+        let touching = loaded || self.sole_force(swing) > c.release_force;
+        if touching {
             self.events.push(Event::Touchdown {
                 side: swing,
-                kind: Touchdown::NoContact,
+                kind: if cur.extended {
+                    Touchdown::Late
+                } else {
+                    Touchdown::OnTime
+                },
                 at: local,
             });
+            if cur.extended {
+                self.counters.late_touchdowns += 1;
+            }
+            self.timeline.current_mut().resolved = true;
+            return false;
         }
+        if !cur.extended && c.late_descent_max > 0.0 {
+            self.extend_descent(swing);
+            self.events.push(Event::Touchdown {
+                side: swing,
+                kind: Touchdown::LateSearch,
+                at: local,
+            });
+            return true;
+        }
+        self.counters.landings_without_contact += 1;
+        self.events.push(Event::Touchdown {
+            side: swing,
+            kind: Touchdown::NoContact,
+            at: local,
+        });
+        self.timeline.current_mut().resolved = true;
         false
     }
 

@@ -15,6 +15,9 @@ pub struct Scheduled {
     pub nominal: f64,
     /// A late touchdown extended this single support.
     pub extended: bool,
+    /// How this single support ends is decided (a touchdown cut it, or its end was judged):
+    /// nothing more to decide, it ends at `end()`.
+    pub resolved: bool,
 }
 
 impl Scheduled {
@@ -24,6 +27,7 @@ impl Scheduled {
             phase,
             nominal: phase.duration,
             extended: false,
+            resolved: false,
         }
     }
     pub fn end(&self) -> f64 {
