@@ -29,7 +29,7 @@ pta_walker:
       start_duration: 1.0           # first weight shift from a stand [s]
       step_length: 0.10             # Ls [m] (used without cmd_vel, and by `plan`)
       lateral_step: 0.0             # [m], positive to the left
-      swing_height: 0.03            # z_fm above the higher of lift-off and landing [m]
+      swing_height: 0.02            # z_fm above the higher of lift-off and landing [m]
       tv_ratio: 0.5                 # Tv/Ts, T1 = Tm = Tv (paper 4.6: close to Ts/2)
       hip_velocity_x: 0.015         # v_xhs = v_xhe [m/s]
       hip_travel_ratio: 0.3         # share of Ls the hip travels in single support
@@ -44,11 +44,11 @@ pta_walker:
     # Touchdown from the swing sole's force, and terrain adaptation.
     contact:
       touchdown_force: 2.0          # N (10 % of the robot's weight)
-      release_force: 0.8            # N, hysteresis; first touch above it gives the ground height
+      release_force: 0.8            # N, hysteresis
       min_swing_fraction: 0.6       # accept touchdown after 0.6 Ts
       late_descent_speed: 0.01      # m/s, searching for lower ground
       late_descent_max: 0.03        # m below the planned landing height
-      settle_time: 0.05             # s to bring an early-landed foot to rest
+      settle_time: 0.03             # s to bring an early-landed foot to rest
     # Measured-ZMP feedback onto the hip.
     feedback:
       enabled: true

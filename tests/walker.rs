@@ -340,8 +340,10 @@ fn early_touchdown_ends_the_swing_on_higher_ground() {
     assert_eq!(w.status().phase, PhaseKind::Stand);
     let f = w.status().targets.feet;
     let raised = if f[0].p.x() > f[1].p.x() { f[0] } else { f[1] };
+    // Stopped on it, pressing in by what the detection and the settling take (the test's
+    // ground is soft: 2000 N/m), never lifted back above it.
     assert!(
-        (raised.p.z() - 0.01).abs() < 1e-3,
+        raised.p.z() <= 0.01 && raised.p.z() > 0.01 - 2.5e-3,
         "front foot at z = {}",
         raised.p.z()
     );
@@ -420,12 +422,15 @@ fn descent_into_nothing_is_bounded() {
         events.extend(w.events().iter().map(|e| (t, *e)));
         t += DT;
     }
-    assert!(touchdowns(&events, Touchdown::NoContact) >= 1, "{events:?}");
+    assert_eq!(touchdowns(&events, Touchdown::NoContact), 1, "{events:?}");
     assert!(
         (lowest + max).abs() < 1e-9,
         "the foot went to {lowest}, bound {max}"
     );
-    assert!(w.counters().landings_without_contact >= 1);
+    assert_eq!(w.counters().landings_without_contact, 1);
+    // It stopped there rather than walk on into nothing.
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    assert!(!w.is_walking());
 }
 
 #[test]
@@ -685,6 +690,6 @@ fn a_bounce_after_an_early_touchdown_is_not_a_second_touchdown() {
             )
         })
         .count();
-    assert_eq!(singles, 4);
+    assert_eq!(singles, 4, "{events:?}");
     assert_eq!(decided, singles, "one touchdown per swing: {events:?}");
 }

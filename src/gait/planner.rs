@@ -20,7 +20,7 @@
 
 use super::hermite::Cubic;
 use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
-use super::trajectory::{Axis, Motion, Phase, PhaseKind, Traj3};
+use super::trajectory::{load_on, Axis, Motion, Phase, PhaseKind, Traj3, LOAD_EVEN};
 use crate::frames::{Odom, Point3, Side, Support};
 use crate::params::GaitParams;
 
@@ -200,6 +200,12 @@ pub fn plan_step(
         PhaseKind::Start => gait.start_duration,
         _ => gait.double_support_duration,
     };
+    // The weight moves from where it was (both feet when starting, the other foot after a
+    // single support) onto the coming stance foot.
+    let from = match start.kind {
+        PhaseKind::Start => LOAD_EVEN,
+        _ => load_on(start.stance.other()),
+    };
     let ds = Phase {
         kind: start.kind,
         support: Support::Both,
@@ -207,6 +213,7 @@ pub fn plan_step(
         duration: ds_duration,
         hip: Traj3::hermite(&start.hip, &ss_hip.start(), ds_duration),
         feet: start.feet,
+        load: [from, load_on(start.stance)],
     };
     let stance = start.stance;
     let stance_pos = start.feet[stance.index()].end().p;
@@ -219,6 +226,7 @@ pub fn plan_step(
         duration: spec.ts,
         hip: ss_hip,
         feet,
+        load: [load_on(stance); 2],
     };
     (ds, ss)
 }
@@ -233,8 +241,14 @@ pub fn rest_pose(gait: &GaitParams, feet: [Point3<Odom>; 2]) -> Point3<Odom> {
     )
 }
 
-/// The final double support from `from` to rest.
-pub fn plan_stop(gait: &GaitParams, hip: &Motion, feet: [Traj3; 2], step: u32) -> Phase {
+/// The final double support from `hip` to rest, after a single support on `stance`.
+pub fn plan_stop(
+    gait: &GaitParams,
+    hip: &Motion,
+    feet: [Traj3; 2],
+    step: u32,
+    stance: Side,
+) -> Phase {
     let rest = rest_pose(gait, [feet[0].end().p, feet[1].end().p]);
     let duration = gait.double_support_duration;
     Phase {
@@ -244,6 +258,7 @@ pub fn plan_stop(gait: &GaitParams, hip: &Motion, feet: [Traj3; 2], step: u32) -
         duration,
         hip: Traj3::hermite(hip, &Motion::at_rest(rest), duration),
         feet,
+        load: [load_on(stance), LOAD_EVEN],
     }
 }
 
@@ -256,21 +271,24 @@ pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32) -> Phase {
         duration: f64::INFINITY,
         hip: Traj3::hold(hip),
         feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],
+        load: [LOAD_EVEN; 2],
     }
 }
 
-/// A foot that touched down while still moving: brought to rest in `settle` seconds, then
-/// held. Horizontally with constant deceleration (Hermite from (p, v) to (p + v settle / 2, 0));
-/// vertically to `ground_z` when the height of first contact is known (the foot returns to
-/// the ground it found instead of pressing on into it), else like the horizontal axes.
-pub fn settle(foot: &Motion, settle: f64, ground_z: Option<f64>) -> Traj3 {
+/// A foot that touched down while still moving: brought to rest in `settle` seconds with
+/// constant deceleration (Hermite from (p, v) to (p + v settle / 2, 0)), then held. It never
+/// goes back up: the ground is where it stopped the foot, and lifting the command towards an
+/// earlier estimate would lift the foot off again.
+pub fn settle(foot: &Motion, settle: f64) -> Traj3 {
     let axis = |i: usize| {
         let s = foot.axis(i);
-        let end = match (i, ground_z) {
-            (2, Some(z)) => z,
-            _ => s.p + 0.5 * s.v * settle,
-        };
-        Axis::new(Cubic::hermite(s.p, s.v, end, 0.0, settle))
+        Axis::new(Cubic::hermite(
+            s.p,
+            s.v,
+            s.p + 0.5 * s.v * settle,
+            0.0,
+            settle,
+        ))
     };
     Traj3::new(axis(0), axis(1), axis(2))
 }

@@ -240,7 +240,20 @@ pub struct Phase {
     pub hip: Traj3,
     /// Left and right sole.
     pub feet: [Traj3; 2],
+    /// The planned share of the weight on the left and right sole at the phase's start and
+    /// end; in between it moves over along a smoothstep (C1: no jump in value or rate).
+    pub load: [[f64; 2]; 2],
 }
+
+/// Weight shares: all on one sole.
+pub fn load_on(side: crate::frames::Side) -> [f64; 2] {
+    let mut l = [0.0; 2];
+    l[side.index()] = 1.0;
+    l
+}
+
+/// Weight shares: half on each sole.
+pub const LOAD_EVEN: [f64; 2] = [0.5, 0.5];
 
 /// The three targets of one instant.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -256,6 +269,18 @@ impl Phase {
             hip: self.hip.eval(t),
             feet: [self.feet[0].eval(t), self.feet[1].eval(t)],
         }
+    }
+
+    /// The planned weight shares (left, right) at `t` into the phase.
+    pub fn load_at(&self, t: f64) -> [f64; 2] {
+        let u = if self.duration.is_finite() && self.duration > 0.0 {
+            (t / self.duration).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let s = u * u * (3.0 - 2.0 * u);
+        let [a, b] = self.load;
+        [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]
     }
 
     pub fn end_state(&self) -> CartesianTargets {

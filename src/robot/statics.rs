@@ -8,14 +8,15 @@
 //! tau_j = -a_j . ( sum over i in S_j of (c_i - p_j) x m_i g  +  (r - p_j) x R )
 //!
 //! with g = (0, 0, -9.81), c_i the links' centres of mass, and R = (0, 0, F) the vertical ground
-//! reaction on that leg's sole at r. A swing foot carries no reaction; a stance foot carries
-//! the whole weight at the CoM's projection (within the sole); in double support the weight is
-//! split between the soles by the CoM's distance to each (all on a sole under the CoM).
+//! reaction on that leg's sole at r: the sole's planned share of the weight (a swing foot
+//! none, a stance foot all; in double support the plan moves it over, see
+//! [`crate::gait::trajectory::Phase::load_at`]) at the CoM's projection kept within the sole.
+//! Double support is statically indeterminate; the planned shares make the compensation
+//! continuous in value and rate through it.
 
 use super::kinematics::Kinematics;
 use super::model::RobotModel;
 use super::DRIVEN_JOINTS;
-use crate::frames::Support;
 use crate::zmp::GRAVITY;
 use nalgebra::Vector3;
 
@@ -61,48 +62,30 @@ impl Statics {
     }
 
     /// Motor torques for the pose in `kin` (positions of every massive link and joint, from
-    /// [`Kinematics::update`]), with the soles at `soles` (odom) and the support state.
+    /// [`Kinematics::update`]), with the soles at `soles` (odom) carrying the shares `load`
+    /// (left, right; summing to 1) of the weight.
     pub fn torques(
         &self,
         model: &RobotModel,
         kin: &Kinematics,
         soles: &[Vector3<f64>; 2],
-        support: Support,
+        load: [f64; 2],
         out: &mut [f64; DRIVEN_JOINTS],
     ) {
         let com = kin.centre_of_mass(model);
         let weight = model.total_mass * GRAVITY;
         // Vertical reaction and its point, per sole.
-        let reaction: [(f64, Vector3<f64>); 2] = match support {
-            Support::Single(s) => {
-                let mut r = [(0.0, soles[0]), (0.0, soles[1])];
-                let rect = &model.legs[s.index()].sole;
-                let f = soles[s.index()];
-                let p = Vector3::new(
-                    com.x.clamp(f.x + rect.min_x, f.x + rect.max_x),
-                    com.y.clamp(f.y + rect.min_y, f.y + rect.max_y),
-                    f.z,
-                );
-                r[s.index()] = (weight, p);
-                r
-            }
-            Support::Both => {
-                // By the CoM's distance to each sole: a sole under the CoM carries everything,
-                // so the split is continuous with single support on either side of the double
-                // support; in between, the load moves over as the CoM does.
-                let inside = |i: usize| {
-                    let rect = &model.legs[i].sole;
-                    let f = soles[i];
-                    let x = com.x.clamp(f.x + rect.min_x, f.x + rect.max_x);
-                    let y = com.y.clamp(f.y + rect.min_y, f.y + rect.max_y);
-                    let d = ((com.x - x).powi(2) + (com.y - y).powi(2)).sqrt();
-                    (d, Vector3::new(x, y, f.z))
-                };
-                let ((dl, pl), (dr, pr)) = (inside(0), inside(1));
-                let w = if dl + dr > 0.0 { dr / (dl + dr) } else { 0.5 };
-                [(w * weight, pl), ((1.0 - w) * weight, pr)]
-            }
-        };
+        // Each sole's share of the weight, at the CoM's projection kept within that sole.
+        let reaction: [(f64, Vector3<f64>); 2] = std::array::from_fn(|i| {
+            let rect = &model.legs[i].sole;
+            let f = soles[i];
+            let p = Vector3::new(
+                com.x.clamp(f.x + rect.min_x, f.x + rect.max_x),
+                com.y.clamp(f.y + rect.min_y, f.y + rect.max_y),
+                f.z,
+            );
+            (load[i] * weight, p)
+        });
         for (j, info) in model.joints.iter().enumerate() {
             let f = &kin.frames[info.link];
             let p = f.p;
@@ -127,7 +110,6 @@ mod tests {
     use super::*;
     use crate::params::Params;
     use crate::robot::PointMotion;
-    use crate::Side;
 
     fn setup() -> (RobotModel, Kinematics, Statics) {
         let p = Params::bundled().expect("params");
@@ -147,7 +129,7 @@ mod tests {
             Vector3::new(0.0, -0.056, 0.0),
         ];
         let mut tau = [0.0; 10];
-        s.torques(&m, &k, &soles, Support::Single(Side::Left), &mut tau);
+        s.torques(&m, &k, &soles, [1.0, 0.0], &mut tau);
         for (j, t) in tau.iter().enumerate().skip(5) {
             assert!(t.abs() < 1e-12, "right joint {j}: {t}");
         }
@@ -156,7 +138,7 @@ mod tests {
         let mut q = [0.0; 10];
         q[6] = -0.5;
         k.update_positions(&m, Vector3::new(0.0, 0.0, 0.25), &q);
-        s.torques(&m, &k, &soles, Support::Single(Side::Left), &mut tau);
+        s.torques(&m, &k, &soles, [1.0, 0.0], &mut tau);
         // Distal mass 0.3 + 0.3 + 0.002 + 0.2 kg; each at its distance below the hip.
         let leg = &m.legs[1];
         let dist = |link: &str| {
@@ -199,7 +181,7 @@ mod tests {
         k.update_positions(&m, base.p, &j.q);
         let mut tau = [0.0; 10];
         let sole_pos = [soles[0].p, soles[1].p];
-        s.torques(&m, &k, &sole_pos, Support::Single(Side::Left), &mut tau);
+        s.torques(&m, &k, &sole_pos, [1.0, 0.0], &mut tau);
         // Whole-robot equilibrium (the reaction at the CoM's projection balances gravity), so
         // the motor torque computed from the foot's side must equal the gravity moment of
         // everything on the pelvis side of the ankle pitch axis: a different sum.

@@ -209,7 +209,7 @@ impl WalkerController {
                         "{side} foot touched down late, {at:.3} s into the swing: lower ground"
                     )),
                     Touchdown::NoContact => self.log.warn(&format!(
-                        "{side} foot reached the search depth without contact; walking on"
+                        "{side} foot found no ground within contact.late_descent_max: stopping here (a new cmd_vel walks on)"
                     )),
                     Touchdown::OnTime | Touchdown::Timed => {}
                 },

@@ -77,7 +77,7 @@ pub enum Touchdown {
     LateSearch,
     /// Contact found while descending beyond the planned height.
     Late,
-    /// The descent reached its bound without contact; the walk goes on.
+    /// The descent reached its bound without contact; the robot stops in double support.
     NoContact,
     /// Open loop: the phase ended on time, with no sensors to confirm it.
     Timed,
@@ -194,11 +194,6 @@ pub struct Walker {
     soles: [SoleInput; 2],
     contact: [bool; 2],
     swing_released: bool,
-    /// Commanded height of the swing sole when its force first rose above the release level
-    /// in this swing: the ground it found.
-    first_touch_z: Option<f64>,
-    /// The ground height found by the last touchdown, for the foot that landed.
-    landing_z: Option<(Side, f64)>,
     live: bool,
     offset: [OffsetAxis; 2],
     counters: Counters,
@@ -208,6 +203,8 @@ pub struct Walker {
     last_report: Option<StepReport>,
     /// The design search for the next step to be planned.
     search: Option<DesignSearch>,
+    /// The design of a planned step that an event dropped, to plan it again with.
+    replan: Option<StepReport>,
     statics: crate::robot::statics::Statics,
     /// Servo-sag offsets of the current window (now, then each point); reused.
     servo_offsets: Vec<[f64; crate::robot::DRIVEN_JOINTS]>,
@@ -243,8 +240,6 @@ impl Walker {
             }; 2],
             contact: [false; 2],
             swing_released: false,
-            first_touch_z: None,
-            landing_z: None,
             live: false,
             offset: [OffsetAxis::zero(); 2],
             counters: Counters::default(),
@@ -270,6 +265,7 @@ impl Walker {
             events: Vec::with_capacity(16),
             last_report: None,
             search: None,
+            replan: None,
             statics: crate::robot::statics::Statics::new(&model),
             servo_offsets: Vec::with_capacity(params.control.window_points as usize + 1),
             pending: None,
@@ -558,7 +554,7 @@ impl Walker {
         }
         let cur = self.timeline.current_mut();
         cur.phase.duration = t - cur.t0;
-        self.timeline.truncate_after_current();
+        self.drop_lookahead();
         self.push_step(&start, t);
     }
 
@@ -578,9 +574,22 @@ impl Walker {
     }
 
     /// Schedules one step (double or first support, then single support) from `t0`, with the
-    /// design of the search made for it (completed now if it is not yet, and re-made if the
-    /// command or the gait changed since), then starts the search for the step after it.
+    /// design kept from a dropped plan of the same step, or else the search's.
     fn push_step(&mut self, start: &StepStart, t0: f64) {
+        let report = match self
+            .replan
+            .take()
+            .filter(|r| r.step == start.step && r.stance == start.stance)
+        {
+            Some(r) => r,
+            None => self.searched_design(start),
+        };
+        self.schedule_step(start, t0, report);
+    }
+
+    /// The design the search made for this step (completing it now if it is not complete,
+    /// making it anew if the command or the gait changed since it began).
+    fn searched_design(&mut self, start: &StepStart) -> StepReport {
         let usable = self.search.as_ref().is_some_and(|s| {
             s.command() == self.cmd
                 && s.gait() == &self.params.gait
@@ -602,6 +611,11 @@ impl Walker {
         }
         let mut report = search.report();
         report.step = start.step;
+        report
+    }
+
+    /// Schedules the step with its design, then starts the search for the step after it.
+    fn schedule_step(&mut self, start: &StepStart, t0: f64, report: StepReport) {
         let (ds, ss) = planner::plan_step(
             &self.params.gait,
             start,
@@ -660,7 +674,6 @@ impl Walker {
                 if next.phase.kind == PhaseKind::Single {
                     self.counters.steps += 1;
                     self.swing_released = false;
-                    self.first_touch_z = None;
                 }
                 self.events.push(Event::PhaseStarted {
                     kind: next.phase.kind,
@@ -687,13 +700,6 @@ impl Walker {
         let c = &self.params.contact;
         let nominal = cur.nominal;
         let min_t = c.min_swing_fraction * nominal;
-        if self.first_touch_z.is_none()
-            && local >= min_t
-            && self.sole_force(swing) > c.release_force
-        {
-            let z = cur.phase.feet[swing.index()].eval(local).p.z();
-            self.first_touch_z = Some(z);
-        }
         if loaded && local < cur.phase.duration {
             let early = local < nominal && self.swing_released && local >= min_t;
             let late = cur.extended && local >= nominal;
@@ -713,11 +719,10 @@ impl Walker {
                     kind,
                     at: local,
                 });
-                self.landing_z = self.first_touch_z.map(|z| (swing, z));
                 let now = self.timeline.current_mut();
                 now.phase.duration = local.max(1e-6);
                 now.resolved = true;
-                self.timeline.truncate_after_current();
+                self.drop_lookahead();
                 return true;
             }
             return false;
@@ -754,6 +759,8 @@ impl Walker {
             });
             return true;
         }
+        // No ground within reach: do not walk on into it. The step ends in double support and
+        // the robot stops there, until a new command.
         self.counters.landings_without_contact += 1;
         self.events.push(Event::Touchdown {
             side: swing,
@@ -761,7 +768,9 @@ impl Walker {
             at: local,
         });
         self.timeline.current_mut().resolved = true;
-        false
+        self.walking = false;
+        self.drop_lookahead();
+        true
     }
 
     /// Total force of one sole's latest reading.
@@ -796,6 +805,22 @@ impl Walker {
         *hip = hip.then(Cubic::hermite(x.p, x.v, x.p + 0.5 * x.v * stop, 0.0, stop));
         cur.phase.duration += descent;
         cur.extended = true;
+        self.drop_lookahead();
+    }
+
+    /// Forgets what was planned after the current phase (an event changed where it starts):
+    /// its single supports give back their step counts, and the design chosen for the first
+    /// of them is kept, to plan that step again from the new start without searching anew.
+    fn drop_lookahead(&mut self) {
+        let dropped = (1..self.timeline.len())
+            .filter(|&i| self.timeline.get(i).phase.kind == PhaseKind::Single)
+            .count() as u32;
+        if dropped > 0 {
+            if let Some(n) = self.steps_left.as_mut() {
+                *n += dropped;
+            }
+            self.replan = self.last_report.clone();
+        }
         self.timeline.truncate_after_current();
     }
 
@@ -809,12 +834,10 @@ impl Walker {
             let end_t = last.end();
             let end = last.phase.eval(last.phase.duration);
             let settle = self.params.contact.settle_time;
-            let landing = self.landing_z.take();
             let feet: [Traj3; 2] = std::array::from_fn(|i| {
                 let m = &end.feet[i];
                 if m.v.coords.norm() > 1e-12 {
-                    let ground = landing.and_then(|(s, z)| (s.index() == i).then_some(z));
-                    planner::settle(m, settle, ground)
+                    planner::settle(m, settle)
                 } else {
                     Traj3::hold(m.p)
                 }
@@ -828,8 +851,13 @@ impl Walker {
                     if !self.walking || self.steps_left == Some(0) {
                         self.walking = false;
                         self.search = None;
-                        let stop =
-                            planner::plan_stop(&self.params.gait, &end.hip, feet, last.phase.step);
+                        let stop = planner::plan_stop(
+                            &self.params.gait,
+                            &end.hip,
+                            feet,
+                            last.phase.step,
+                            stance,
+                        );
                         self.timeline.push(Scheduled::new(end_t, stop));
                     } else {
                         let start = StepStart {
@@ -993,24 +1021,21 @@ impl Walker {
         if stiffness > 0.0 {
             let s = &self.status;
             let soles = [s.targets.feet[0].p.coords, s.targets.feet[1].p.coords];
-            let (hip, q, support) = (s.targets.hip.p.coords, s.joints.q, s.support);
-            offsets.push(self.servo_offset(hip, &q, &soles, support, stiffness));
+            let (hip, q) = (s.targets.hip.p.coords, s.joints.q);
+            let load = self.load_at(t);
+            offsets.push(self.servo_offset(hip, &q, &soles, load, stiffness));
         }
         let mut prev = self.status.joints;
         for k in 1..=n {
             let tk = t + k as f64 * dt;
-            let (c, support, _) = self.targets_at(tk);
+            let (c, _, _) = self.targets_at(tk);
             let hip = point_motion(&c.hip);
             let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
             let j = self.joints_for(&hip, &feet, &prev);
             if stiffness > 0.0 {
-                offsets.push(self.servo_offset(
-                    hip.p,
-                    &j.q,
-                    &[feet[0].p, feet[1].p],
-                    support,
-                    stiffness,
-                ));
+                let load = self.load_at(tk);
+                let soles = [feet[0].p, feet[1].p];
+                offsets.push(self.servo_offset(hip.p, &j.q, &soles, load, stiffness));
             }
             window.push(Setpoint {
                 time: tk,
@@ -1022,12 +1047,13 @@ impl Walker {
             // One more offset past the window, so that every point's rate comes from the same
             // central difference, whichever window it is in.
             let tk = t + (n + 1) as f64 * dt;
-            let (c, support, _) = self.targets_at(tk);
+            let (c, _, _) = self.targets_at(tk);
             let hip = point_motion(&c.hip);
             let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
             let j = self.joints_for(&hip, &feet, &prev);
             let soles = [feet[0].p, feet[1].p];
-            offsets.push(self.servo_offset(hip.p, &j.q, &soles, support, stiffness));
+            let load = self.load_at(tk);
+            offsets.push(self.servo_offset(hip.p, &j.q, &soles, load, stiffness));
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
             for k in 0..window.len() {
@@ -1053,14 +1079,20 @@ impl Walker {
         hip: nalgebra::Vector3<f64>,
         q: &[f64; crate::robot::DRIVEN_JOINTS],
         soles: &[nalgebra::Vector3<f64>; 2],
-        support: Support,
+        load: [f64; 2],
         stiffness: f64,
     ) -> [f64; crate::robot::DRIVEN_JOINTS] {
         self.kin.update_positions(&self.model, hip, q);
         let mut tau = [0.0; crate::robot::DRIVEN_JOINTS];
         self.statics
-            .torques(&self.model, &self.kin, soles, support, &mut tau);
+            .torques(&self.model, &self.kin, soles, load, &mut tau);
         tau.map(|t| t / stiffness)
+    }
+
+    /// The planned weight shares at `t`.
+    fn load_at(&self, t: f64) -> [f64; 2] {
+        let (s, local) = self.timeline.at(t);
+        s.phase.load_at(local)
     }
 }
 
@@ -1240,6 +1272,6 @@ fn check_walk(
             step: start.step + 1,
         };
     }
-    let stop = planner::plan_stop(g, &start.hip, start.feet, start.step);
+    let stop = planner::plan_stop(g, &start.hip, start.feet, start.step, start.stance.other());
     sample(&stop, t0)
 }

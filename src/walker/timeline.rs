@@ -57,6 +57,11 @@ impl Timeline {
         &mut self.items[0]
     }
 
+    /// The `i`-th phase (0: the current one); panics past `len()`.
+    pub fn get(&self, i: usize) -> &Scheduled {
+        &self.items[..self.len][i]
+    }
+
     pub fn last(&self) -> &Scheduled {
         &self.items[self.len - 1]
     }
