@@ -89,6 +89,8 @@ pub struct WalkerController {
     epoch: Option<i64>,
     last_tick: Option<i64>,
     log: RosLogger,
+    /// Fully qualified node name: the prefix of the diagnostic status names, as the runtime's.
+    fqn: String,
     warned_turn: bool,
     rejected_cmd_vel: u64,
     last_rejection: Option<String>,
@@ -96,7 +98,12 @@ pub struct WalkerController {
 }
 
 impl WalkerController {
-    pub fn new(model: Arc<RobotModel>, params: Params, log: RosLogger) -> Result<Self, ParamError> {
+    pub fn new(
+        model: Arc<RobotModel>,
+        params: Params,
+        log: RosLogger,
+        fqn: &str,
+    ) -> Result<Self, ParamError> {
         let joint_names = model.joint_names().map(String::from).collect();
         Ok(WalkerController {
             walker: Walker::new(model, params, 0.0)?,
@@ -104,6 +111,7 @@ impl WalkerController {
             epoch: None,
             last_tick: None,
             log,
+            fqn: fqn.to_string(),
             warned_turn: false,
             rejected_cmd_vel: 0,
             last_rejection: None,
@@ -415,7 +423,7 @@ impl Controller for WalkerController {
         }
         vec![DiagnosticStatus {
             level,
-            name: format!("{}: walker", self.log.name()),
+            name: format!("{}: walker", self.fqn),
             message,
             hardware_id: w.model().name.clone(),
             values,
@@ -483,7 +491,8 @@ pub fn run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
     // From here on every parameter change is checked against the robot.
     let _ = model_cell.set(model.clone());
     let log = node.logger().clone();
-    let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone())?;
+    let fqn = node.identity().fully_qualified_name();
+    let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone(), &fqn)?;
     let cfg = RuntimeConfig {
         hardware_id: model.name.clone(),
         ..RuntimeConfig::default()
