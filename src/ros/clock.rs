@@ -233,6 +233,9 @@ pub struct TickStats {
     window_late_sum: Duration,
     window_late_max: Duration,
     window_work_max: Duration,
+    /// Lateness of every tick of the window, for its percentiles (reused from window to
+    /// window: no allocation once it has grown to a window's ticks).
+    window_late: Vec<Duration>,
 }
 
 /// A summary of one statistics window.
@@ -244,8 +247,19 @@ pub struct WindowStats {
     pub missed: u64,
     pub overruns: u64,
     pub mean_lateness: Duration,
+    /// 99th percentile of the window's tick lateness (nearest rank).
+    pub p99_lateness: Duration,
     pub max_lateness: Duration,
     pub max_work: Duration,
+}
+
+/// The `q` quantile (0..=1) of `v` by nearest rank; reorders `v`. Zero when empty.
+pub fn quantile(v: &mut [Duration], q: f64) -> Duration {
+    if v.is_empty() {
+        return Duration::ZERO;
+    }
+    let rank = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    *v.select_nth_unstable(rank - 1).1
 }
 
 impl TickStats {
@@ -264,6 +278,7 @@ impl TickStats {
         self.window_missed += missed;
         self.window_late_sum += lateness;
         self.window_late_max = self.window_late_max.max(lateness);
+        self.window_late.push(lateness);
     }
 
     pub fn record_work(&mut self, work: Duration, period: Duration) {
@@ -299,9 +314,11 @@ impl TickStats {
             } else {
                 Duration::ZERO
             },
+            p99_lateness: quantile(&mut self.window_late, 0.99),
             max_lateness: self.window_late_max,
             max_work: self.window_work_max,
         };
+        self.window_late.clear();
         // The next window starts now, so idle time counts in `seconds`.
         self.window_start = Some(now);
         self.window_first_tick = None;
@@ -501,6 +518,35 @@ mod tests {
     use super::*;
 
     const MS: i64 = 1_000_000;
+
+    #[test]
+    fn quantile_by_nearest_rank() {
+        let ms = |v: u64| Duration::from_millis(v);
+        assert_eq!(quantile(&mut [], 0.99), Duration::ZERO);
+        assert_eq!(quantile(&mut [ms(3)], 0.99), ms(3));
+        let mut v: Vec<Duration> = (1..=200).rev().map(ms).collect();
+        assert_eq!(quantile(&mut v, 0.99), ms(198));
+        assert_eq!(quantile(&mut v, 0.5), ms(100));
+        assert_eq!(quantile(&mut v, 1.0), ms(200));
+    }
+
+    #[test]
+    fn window_reports_lateness_p99() {
+        let mut st = TickStats::default();
+        for i in 0..1000u64 {
+            // 990 ticks 0.1 ms late, 10 ticks 3 ms late: p99 is still 0.1 ms, the max 3 ms
+            let late = if i % 100 == 7 { 3000 } else { 100 };
+            st.record(Duration::from_micros(late), 0, false);
+        }
+        let w = st.take_window();
+        assert_eq!(w.p99_lateness, Duration::from_micros(100));
+        assert_eq!(w.max_lateness, Duration::from_micros(3000));
+        st.record(Duration::from_micros(5000), 0, false);
+        st.record(Duration::from_micros(10), 0, false);
+        let w = st.take_window();
+        assert_eq!(w.p99_lateness, Duration::from_micros(5000));
+        assert_eq!(st.take_window().p99_lateness, Duration::ZERO);
+    }
 
     #[test]
     fn grid_runs_each_point_once() {

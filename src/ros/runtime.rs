@@ -401,6 +401,7 @@ impl Runtime {
                 KeyValue::new("window_missed", w.missed),
                 KeyValue::new("window_overruns", w.overruns),
                 KeyValue::new("lateness_mean_ms", ms(w.mean_lateness)),
+                KeyValue::new("lateness_p99_ms", ms(w.p99_lateness)),
                 KeyValue::new("lateness_max_ms", ms(w.max_lateness)),
                 KeyValue::new("work_max_ms", ms(w.max_work)),
                 KeyValue::new("ticks_total", st.ticks),
