@@ -375,6 +375,57 @@ impl RosArgs {
         self.load_parameter_overrides_with(base, |p| std::fs::read_to_string(p))
     }
 
+    /// Where the overrides for the node `fqn` come from, in the order they are applied (a
+    /// name set twice is listed once, with its last source): `-p name:=value` or
+    /// `--params-file PATH`. For error messages; a file that cannot be read is skipped here
+    /// (loading the overrides reports it).
+    pub fn parameter_origins(&self, base: &Path, fqn: &str) -> Vec<(String, String)> {
+        self.parameter_origins_with(base, fqn, |p| std::fs::read_to_string(p))
+    }
+
+    /// As [`Self::parameter_origins`], with the file reader supplied (for tests).
+    pub fn parameter_origins_with<F>(
+        &self,
+        base: &Path,
+        fqn: &str,
+        mut read: F,
+    ) -> Vec<(String, String)>
+    where
+        F: FnMut(&Path) -> std::io::Result<String>,
+    {
+        let mut out: Vec<(String, String)> = Vec::new();
+        let mut note = |names: Vec<(String, ParamValue)>,
+                        origin: &dyn Fn(&ParamValue) -> String| {
+            for (name, value) in names {
+                out.retain(|(n, _)| n != &name);
+                let o = origin(&value);
+                out.push((name, o));
+            }
+        };
+        for src in &self.params {
+            match src {
+                ParamSource::Rule { node, name, value } => {
+                    let mut one = ParameterOverrides::default();
+                    one.set(node, name, value.clone());
+                    note(one.for_node(fqn), &|v| format!("-p {name}:={v}"));
+                }
+                ParamSource::File(p) => {
+                    let path = if p.is_absolute() {
+                        p.clone()
+                    } else {
+                        base.join(p)
+                    };
+                    let Ok(text) = read(&path) else { continue };
+                    let file = path.display().to_string();
+                    if let Ok(parsed) = parse_params_yaml(&text, &file) {
+                        note(parsed.for_node(fqn), &|_| format!("--params-file {file}"));
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// As [`Self::load_parameter_overrides`], with the file reader supplied (for tests).
     pub fn load_parameter_overrides_with<F>(
         &self,
@@ -414,6 +465,43 @@ mod tests {
 
     fn parse(v: &[&str]) -> Result<(RosArgs, Vec<String>), ArgsError> {
         parse_args(v.iter().copied())
+    }
+
+    #[test]
+    fn parameter_origins_name_the_last_source() {
+        let (ros, _) = parse(&[
+            "prog",
+            "--ros-args",
+            "--params-file",
+            "a.yaml",
+            "-p",
+            "gait.ts:=2.0",
+            "-p",
+            "other:gait.tv:=0.5",
+            "--params-file",
+            "/abs/b.yaml",
+            "--params-file",
+            "missing.yaml",
+        ])
+        .unwrap();
+        let files = |p: &Path| {
+            match p.to_str() {
+            Some("/base/a.yaml") => Ok("/**:\n  ros__parameters:\n    gait:\n      ts: 1.0\n      td: 0.5\n".to_string()),
+            Some("/abs/b.yaml") => Ok("pta_walker:\n  ros__parameters:\n    gait.td: 0.7\nother:\n  ros__parameters:\n    gait.x: 1\n".to_string()),
+            _ => Err(std::io::Error::from(std::io::ErrorKind::NotFound)),
+        }
+        };
+        let o = ros.parameter_origins_with(Path::new("/base"), "/pta_walker", files);
+        assert_eq!(
+            o,
+            vec![
+                ("gait.ts".to_string(), "-p gait.ts:=2.0".to_string()),
+                (
+                    "gait.td".to_string(),
+                    "--params-file /abs/b.yaml".to_string()
+                ),
+            ]
+        );
     }
 
     #[test]

@@ -442,6 +442,58 @@ pub enum StartError {
     Model(#[from] crate::robot::ModelError),
     #[error("parameter {0}")]
     Params(#[from] ParamError),
+    /// A parameter problem, with where the offending value came from.
+    #[error("{error} ({origin})")]
+    From {
+        error: Box<StartError>,
+        origin: String,
+    },
+}
+
+impl StartError {
+    /// Says which `-p` rule or `--params-file` set the parameter this error is about; if it
+    /// names none of the overrides, lists them all (the problem may come from their
+    /// combination). Errors that are not about parameter values are returned as they are.
+    pub fn with_origin(self, origins: &[(String, String)]) -> StartError {
+        let about_params = match &self {
+            StartError::Params(_) => true,
+            StartError::Node(m) => m.starts_with("parameters"),
+            _ => false,
+        };
+        if !about_params || origins.is_empty() {
+            return self;
+        }
+        let text = self.to_string();
+        let mentions = |name: &str| {
+            text.match_indices(name).any(|(i, _)| {
+                let before = text[..i].chars().next_back();
+                let after = text[i + name.len()..].chars().next();
+                let ident = |c: Option<char>| {
+                    c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')
+                };
+                !ident(before) && !ident(after)
+            })
+        };
+        let named = origins
+            .iter()
+            .filter(|(n, _)| mentions(n))
+            .max_by_key(|(n, _)| n.len());
+        let origin = match named {
+            Some((_, o)) => format!("set by {o}"),
+            None => format!(
+                "overrides in effect: {}",
+                origins
+                    .iter()
+                    .map(|(n, o)| format!("{n} from {o}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        StartError::From {
+            error: Box::new(self),
+            origin,
+        }
+    }
 }
 
 /// Overrides for undeclared names in this node's parameter groups are typos: refuse them.
@@ -472,8 +524,20 @@ fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
     Ok(())
 }
 
-/// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`.
+/// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`. A start-up error
+/// about a parameter says which `-p` or `--params-file` set it.
 pub fn run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
+    let origins = match ros.node_identity(NODE_NAME, "/") {
+        Ok(id) => {
+            let cwd = std::env::current_dir().unwrap_or_else(|_| Path::new("/").to_path_buf());
+            ros.parameter_origins(&cwd, &id.fully_qualified_name())
+        }
+        Err(_) => Vec::new(),
+    };
+    start_and_run(ros, stop).map_err(|e| e.with_origin(&origins))
+}
+
+fn start_and_run(ros: RosArgs, stop: &Shutdown) -> Result<RunSummary, StartError> {
     check_unknown_overrides(&ros)?;
     let defaults = Params::bundled().map_err(|e| StartError::Args(e.to_string()))?;
     let model_cell: Arc<OnceLock<Arc<RobotModel>>> = Arc::new(OnceLock::new());
@@ -544,4 +608,66 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
         id.fully_qualified_name(),
         resolve("joint_trajectory")
     ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn origins() -> Vec<(String, String)> {
+        vec![
+            (
+                "gait.step_length".into(),
+                "--params-file /tmp/a.yaml".into(),
+            ),
+            ("gait.step".into(), "-p gait.step:=1.0".into()),
+            (
+                "gait.single_support_duration".into(),
+                "-p gait.single_support_duration:=0.3".into(),
+            ),
+        ]
+    }
+
+    #[test]
+    fn start_errors_name_the_source_of_the_value() {
+        let e = StartError::Node("parameters: gait.step_length = 0.5 is outside its range".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "parameters: gait.step_length = 0.5 is outside its range (set by --params-file /tmp/a.yaml)"
+        );
+        let e = StartError::Params(ParamError::new("gait.step", "no such parameter"));
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "parameter gait.step: no such parameter (set by -p gait.step:=1.0)"
+        );
+    }
+
+    #[test]
+    fn start_errors_list_the_overrides_when_none_is_named() {
+        let e = StartError::Params(ParamError::new("command.max_step_length", "a walk fails"));
+        let s = e.with_origin(&origins()).to_string();
+        assert!(s.starts_with("parameter command.max_step_length: a walk fails (overrides in effect: gait.step_length from --params-file /tmp/a.yaml, "), "{s}");
+        assert!(
+            s.contains("gait.single_support_duration from -p gait.single_support_duration:=0.3")
+        );
+    }
+
+    #[test]
+    fn other_start_errors_are_left_alone() {
+        let e = StartError::Args("cannot read parameter file x".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "cannot read parameter file x"
+        );
+        let e = StartError::Node("cannot create the DDS participant: x".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "cannot create the DDS participant: x"
+        );
+        let e = StartError::Params(ParamError::new("gait.step_length", "bad"));
+        assert_eq!(
+            e.with_origin(&[]).to_string(),
+            "parameter gait.step_length: bad"
+        );
+    }
 }
