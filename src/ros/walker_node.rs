@@ -92,6 +92,8 @@ pub struct WalkerController {
     /// Fully qualified node name: the prefix of the diagnostic status names, as the runtime's.
     fqn: String,
     warned_turn: bool,
+    /// A valid cmd_vel has arrived: from then on it, not command.walk_on_start, drives the walk.
+    cmd_vel_seen: bool,
     rejected_cmd_vel: u64,
     last_rejection: Option<String>,
     rejections_logged: u64,
@@ -113,6 +115,7 @@ impl WalkerController {
             log,
             fqn: fqn.to_string(),
             warned_turn: false,
+            cmd_vel_seen: false,
             rejected_cmd_vel: 0,
             last_rejection: None,
             rejections_logged: 0,
@@ -185,7 +188,46 @@ impl WalkerController {
                     "cmd_vel angular.z ignored: the robot has no yaw joint, it walks straight and sideways only",
                 );
             }
+            self.cmd_vel_seen = true;
             self.walker.set_command(vx, vy);
+        }
+    }
+
+    /// Walking on start (no cmd_vel yet): the walk follows gait.step_length / lateral_step and
+    /// command.walk_on_start as they are now. The walker reads them only when it is created,
+    /// so a live change of them is applied here: a new step length from the next step
+    /// boundary on (like every gait change), walk_on_start true starts walking, false stops
+    /// at the end of the step.
+    fn follow_walk_on_start(&mut self, old: &Params, new: &Params) {
+        if self.cmd_vel_seen {
+            return;
+        }
+        let (og, ng) = (&old.gait, &new.gait);
+        let (oc, nc) = (&old.command, &new.command);
+        let toggled = oc.walk_on_start != nc.walk_on_start;
+        let retarget = nc.walk_on_start
+            && (og.step_length != ng.step_length
+                || og.lateral_step != ng.lateral_step
+                || old.step_period() != new.step_period());
+        let cmd = crate::gait::planner::StepCommand {
+            length: ng.step_length,
+            lateral: ng.lateral_step,
+        };
+        if toggled && !nc.walk_on_start {
+            self.walker.set_command(0.0, 0.0);
+        } else if toggled && nc.steps > 0 {
+            self.walker.walk_steps(cmd, nc.steps);
+        } else if (toggled || retarget) && nc.steps == 0 {
+            let period = new.step_period();
+            self.walker
+                .set_command(cmd.length / period, cmd.lateral / period);
+        } else if retarget {
+            // A bounded walk (command.steps > 0) keeps its step length: the walker does not
+            // say how many of its steps are left, so the walk cannot be re-commanded here.
+            self.log.warn(
+                "gait.step_length / lateral_step changed during a walk of command.steps steps: \
+                 it applies to the next walk",
+            );
         }
     }
 
@@ -325,7 +367,9 @@ impl Controller for WalkerController {
             Ok(p) => {
                 let names: Vec<&str> = changed.iter().map(|(n, _)| n.as_str()).collect();
                 let standing = self.walker.status().phase == PhaseKind::Stand;
-                self.walker.set_params_checked(p);
+                let old = self.walker.requested_params().clone();
+                self.walker.set_params_checked(p.clone());
+                self.follow_walk_on_start(&old, &p);
                 self.log.info(&format!(
                     "parameters set: {}{}",
                     names.join(", "),
