@@ -263,6 +263,14 @@ impl ParamServices {
         }
     }
 
+    fn sent<E: std::fmt::Debug>(&self, service: &str, r: Result<(), E>) {
+        if let Err(e) = r {
+            self.logger.error(&format!(
+                "parameter service {service}: reply not sent: {e:?}"
+            ));
+        }
+    }
+
     /// Serves requests until the future is dropped.
     pub async fn serve(self) {
         let mut get = self.get.receive_request_stream();
@@ -275,27 +283,27 @@ impl ParamServices {
             futures::select! {
                 r = get.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_get(req);
-                    let _ = self.get.async_send_response(id, resp).await;
+                    self.sent("get", self.get.async_send_response(id, resp).await);
                 },
                 r = get_types.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_get_types(req);
-                    let _ = self.get_types.async_send_response(id, resp).await;
+                    self.sent("get_types", self.get_types.async_send_response(id, resp).await);
                 },
                 r = list.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_list(req);
-                    let _ = self.list.async_send_response(id, resp).await;
+                    self.sent("list", self.list.async_send_response(id, resp).await);
                 },
                 r = describe.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_describe(req);
-                    let _ = self.describe.async_send_response(id, resp).await;
+                    self.sent("describe", self.describe.async_send_response(id, resp).await);
                 },
                 r = set.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_set(req);
-                    let _ = self.set.async_send_response(id, resp).await;
+                    self.sent("set", self.set.async_send_response(id, resp).await);
                 },
                 r = set_atomic.select_next_some() => if let Ok((id, req)) = r {
                     let resp = self.on_set_atomically(req);
-                    let _ = self.set_atomic.async_send_response(id, resp).await;
+                    self.sent("set_atomic", self.set_atomic.async_send_response(id, resp).await);
                 },
                 complete => break,
             }
