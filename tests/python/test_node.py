@@ -598,8 +598,12 @@ def test_remap_namespace_and_node_name(ros, walker):
     """-r __ns:=/x -r __node:=y -r joint_trajectory:=/other: node /x/y; windows on /other (and
     not /x/joint_trajectory), ~/state on /x/y/state, relative inputs under /x; a node-specific
     rule for y applies, one for another node does not; parameter services under /x/y."""
+    from diagnostic_msgs.msg import DiagnosticArray
     from pta_walker_msgs.msg import WalkState
+    from rcl_interfaces.msg import Log
     from trajectory_msgs.msg import JointTrajectory
+    logs = ros.collect(Log, "/rosout", ROSOUT)
+    diags = ros.collect(DiagnosticArray, "/diagnostics", DEEP)
     p = walker("-r", "__ns:=/x", "-r", "__node:=y", "-r", "joint_trajectory:=/other",
                "-r", "y:cmd_vel:=/teleop/cmd_vel", "-r", "other_node:~/zmp:=/nope")
     ros.wait_for(lambda: ("y", "/x") in ros.node.get_node_names_and_namespaces(), 15.0,
@@ -627,6 +631,15 @@ def test_remap_namespace_and_node_name(ros, walker):
     assert sorted(names) == ["control.rate_hz", "control.window_points"]
     out = p.wait_for_output(r"publishes /other", stream="stdout").string
     assert "node /x/y" in out and "/x/y/state" in out and "/teleop/cmd_vel" in out
+    # log lines under the logger name x.y, diagnostics under the node's full name
+    ros.wait_for(lambda: any(m.name == "x.y" and "running at" in m.msg for m in logs), 10.0,
+                 what="a /rosout line from logger x.y",
+                 detail=lambda: str([(m.name, m.msg) for m in logs]))
+    ros.wait_for(lambda: diags, 5.0, what="/diagnostics")
+    assert [st.name for st in diags[-1].status] == ["/x/y: control loop", "/x/y: inputs",
+                                                    "/x/y: walker"]
+    inputs = kv(diags[-1].status[1])
+    assert "/teleop/cmd_vel.received" in inputs and "/x/foot_pressure/left.age_s" in inputs
 
 
 def test_two_domains_isolated(ros, walker):
@@ -1152,6 +1165,74 @@ def test_gait_change_applies_at_the_next_step_boundary(ros, walker):
     assert ahead[4] == pytest.approx(0.05, abs=1e-6), ahead
 
 
+def test_walk_on_start_set_live_starts_and_stops_the_walk(ros, walker):
+    """command.walk_on_start set true while standing starts a walk of gait.step_length; set
+    false during a single support, the robot finishes that step and stands."""
+    from pta_walker_msgs.msg import WalkState
+    walker(*SHORT_GAIT)
+    states = ros.collect(WalkState, f"{FQN}/state", DEEP)
+    c = param_client(ros)
+    ros.wait_for(lambda: states and states[-1].phase == STAND, 10.0, what="standing")
+    r = call(ros, c.set_parameters([Parameter("command.walk_on_start", value=True)]), "set")
+    assert r.results[0].successful, r.results[0].reason
+    ros.wait_for(lambda: states[-1].phase == SINGLE and states[-1].step_index == 1, 10.0,
+                 what="the first single support")
+    r = call(ros, c.set_parameters([Parameter("command.walk_on_start", value=False)]), "set")
+    assert r.results[0].successful, r.results[0].reason
+    ros.wait_for(lambda: states[-1].phase == STAND and states[-1].step_index >= 1, 10.0,
+                 what="standing again")
+    seq = [(p, k) for p, _, k, _ in phase_runs(states)]
+    assert seq[-4:] == [(START, 0), (SINGLE, 1), (STOP, 1), (STAND, 1)], seq
+    s = states[-1]
+    assert abs(s.left_foot_target.x - s.right_foot_target.x) == pytest.approx(
+        bundled_params()["gait.step_length"], abs=1e-6)
+
+
+def hip_separation():
+    """Distance between the two hip roll joints in the URDF (the feet start below them)."""
+    root = ET.parse(URDF).getroot()
+    ys = {j.get("name"): float(j.find("origin").get("xyz").split()[1])
+          for j in root.iter("joint") if j.get("name") in ("l_hip_roll", "r_hip_roll")}
+    return ys["l_hip_roll"] - ys["r_hip_roll"]
+
+
+def test_cmd_vel_linear_y_sets_lateral_step_clamped(ros, walker):
+    """linear.y * (Ts + Td) is the lateral step, clamped to command.max_lateral_step; the foot on
+    the side of motion steps out by twice the lateral step, the other closes to the nominal
+    separation. 0.004 m/s -> 0.006 m (left foot +0.012 m at step 2); then 0.05 m/s -> 0.075 m,
+    clamped to 0.015 m (left foot +0.030 m at step 4)."""
+    from geometry_msgs.msg import Twist
+    from pta_walker_msgs.msg import WalkState
+    walker(*SHORT_GAIT)
+    states = ros.collect(WalkState, f"{FQN}/state", DEEP)
+    cmd = ros.node.create_publisher(Twist, "/cmd_vel", RELIABLE)
+    ros.wait_for_matched(cmd)
+    ros.wait_for(lambda: states and states[-1].phase == STAND, 10.0, what="standing")
+    max_lat = bundled_params()["command.max_lateral_step"]
+    assert max_lat == pytest.approx(0.015)
+    cmd.publish(twist(0.0, 0.004))
+    ros.wait_for(lambda: states[-1].phase == SINGLE and states[-1].step_index == 3, 15.0,
+                 what="single support of step 3")
+    cmd.publish(twist(0.0, 0.05))
+    ros.wait_for(lambda: states[-1].phase == DOUBLE and states[-1].step_index == 4, 15.0,
+                 what="double support after step 4")
+    sep = hip_separation()
+    assert sep == pytest.approx(0.112)
+    first = states[0]
+    assert first.left_foot_target.y - first.right_foot_target.y == pytest.approx(sep, abs=1e-9)
+    doubles = {k: r[-1] for p, _, k, r in phase_runs(states) if p == DOUBLE}
+    y0 = first.left_foot_target.y
+    # the right foot swings first (left stance) and closes; the left steps out
+    assert doubles[1].right_foot_target.y == pytest.approx(first.right_foot_target.y, abs=1e-9)
+    assert doubles[2].left_foot_target.y - y0 == pytest.approx(2 * 0.004 * (TS + TD), abs=1e-9)
+    assert doubles[3].right_foot_target.y == pytest.approx(
+        doubles[2].left_foot_target.y - sep, abs=1e-9)
+    assert doubles[4].left_foot_target.y - doubles[2].left_foot_target.y == pytest.approx(
+        2 * max_lat, abs=1e-9)
+    assert all(abs(d.left_foot_target.x - first.left_foot_target.x) < 1e-9
+               for d in doubles.values())
+
+
 def test_params_file_overrides(ros, walker, tmp_path):
     """--params-file with /** and node keys (later files and -p win) sets the parameters, and
     the node behaves by them (window size and rate)."""
@@ -1162,10 +1243,13 @@ def test_params_file_overrides(ros, walker, tmp_path):
     f2 = tmp_path / "b.yaml"
     f2.write_text(f"{NODE}:\n  ros__parameters:\n    control:\n      window_points: 3\n"
                   "other_node:\n  ros__parameters:\n    gait.step_length: 0.01\n")
-    walker("--params-file", str(f1), "--params-file", str(f2), "-p", "sensors.timeout:=0.2")
+    walker("-p", "gait.step_length:=0.09", "--params-file", str(f1), "--params-file", str(f2),
+           "-p", "sensors.timeout:=0.2")
     c = param_client(ros)
     got = call(ros, c.get_parameters(["control.window_points", "control.rate_hz",
                                       "gait.step_length", "sensors.timeout"]), "get").values
+    # in command-line order, the later source wins: a.yaml's 0.04 over the -p before it,
+    # b.yaml's window_points over a.yaml's; other_node's section is not for this node
     assert [value_of(v) for v in got] == [3, 100.0, 0.04, 0.2]
     wins = ros.collect(JointTrajectory, "/joint_trajectory", DEEP)
     ros.wait_for(lambda: len(wins) >= 5, 10.0, what="windows")
