@@ -11,8 +11,10 @@
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`runtime`] | the fixed-rate loop around a pure [`runtime::Controller`] | DDS |
+//! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
 //!
-//! Building a node (see `examples/ros_proto.rs`):
+//! Building a node (as [`walker_node::run`] does; `tests/python/test_node.py` drives the
+//! result over DDS):
 //!
 //! ```text
 //! let (ros, rest) = ros_args::parse_args(std::env::args())?;      // rest goes to clap
