@@ -532,12 +532,16 @@ def test_walk_state_constants():
 def test_graph_node_topics_types_and_qos(ros, walker):
     """The node /pta_walker with design.md section 5's topics, types and QoS, and the six
     parameter services; no /clock subscription without use_sim_time."""
+    from trajectory_msgs.msg import JointTrajectory
+    first = collect_timed(ros.node, JointTrajectory, "/joint_trajectory", DEEP)
     t0 = time.monotonic()
     p = walker()
     ros.wait_for(lambda: (NODE, "/") in ros.node.get_node_names_and_namespaces(), 15.0,
                  what="node /pta_walker in the graph",
                  detail=lambda: str(ros.node.get_node_names_and_namespaces()))
     t_graph = time.monotonic() - t0
+    ros.wait_for(lambda: first, 10.0, what="a first window")
+    t_first = first[0][0] - t0
     pubs = {
         "/joint_trajectory": "trajectory_msgs/msg/JointTrajectory",
         f"{FQN}/state": "pta_walker_msgs/msg/WalkState",
@@ -584,7 +588,8 @@ def test_graph_node_topics_types_and_qos(ros, walker):
                             stream="stdout").string
     assert out.count("publishes /joint_trajectory") == 1
     assert "/cmd_vel" in out and f"{FQN}/state" in out
-    print(f"node in the rclpy graph {t_graph:.2f} s after the process started")
+    print(f"node in the rclpy graph {t_graph:.2f} s, first window {t_first:.2f} s after the "
+          f"process started")
 
 
 def test_graph_clock_subscription_with_use_sim_time(ros, walker):
