@@ -233,59 +233,10 @@ pub struct TickStats {
     window_late_sum: Duration,
     window_late_max: Duration,
     window_work_max: Duration,
-    window_late_hist: Histogram,
-    window_work_hist: Histogram,
-}
-
-/// Durations in 10 µs buckets up to 50 ms (and one overflow bucket), for percentiles without
-/// keeping samples. Allocated once.
-#[derive(Debug, Clone)]
-pub struct Histogram {
-    counts: Vec<u32>,
-    total: u64,
-}
-
-const BUCKET_US: u128 = 10;
-const BUCKETS: usize = 5000;
-
-impl Default for Histogram {
-    fn default() -> Self {
-        Histogram {
-            counts: vec![0; BUCKETS + 1],
-            total: 0,
-        }
-    }
-}
-
-impl Histogram {
-    pub fn record(&mut self, d: Duration) {
-        let i = ((d.as_micros() / BUCKET_US) as usize).min(BUCKETS);
-        self.counts[i] = self.counts[i].saturating_add(1);
-        self.total += 1;
-    }
-
-    /// The `q` quantile (0..1), as the upper edge of its bucket; None when empty. Beyond the
-    /// last bucket it is reported as the last bucket's edge.
-    pub fn quantile(&self, q: f64) -> Option<Duration> {
-        if self.total == 0 {
-            return None;
-        }
-        let rank = ((q.clamp(0.0, 1.0) * self.total as f64).ceil() as u64).max(1);
-        let mut seen = 0u64;
-        for (i, &c) in self.counts.iter().enumerate() {
-            seen += u64::from(c);
-            if seen >= rank {
-                let edge = (i as u128 + 1).min(BUCKETS as u128) * BUCKET_US;
-                return Some(Duration::from_micros(edge as u64));
-            }
-        }
-        Some(Duration::from_micros((BUCKETS as u128 * BUCKET_US) as u64))
-    }
-
-    pub fn clear(&mut self) {
-        self.counts.iter_mut().for_each(|c| *c = 0);
-        self.total = 0;
-    }
+    /// Lateness and work time of every tick of the window, for their percentiles (reused
+    /// from window to window: no allocation once they have grown to a window's ticks).
+    window_late: Vec<Duration>,
+    window_work: Vec<Duration>,
 }
 
 /// A summary of one statistics window.
@@ -297,12 +248,21 @@ pub struct WindowStats {
     pub missed: u64,
     pub overruns: u64,
     pub mean_lateness: Duration,
-    pub max_lateness: Duration,
-    /// 99th percentile of the lateness (10 µs resolution).
+    /// 99th percentile of the window's tick lateness (nearest rank).
     pub p99_lateness: Duration,
+    pub max_lateness: Duration,
     pub max_work: Duration,
-    /// 99th percentile of the tick's work time (10 µs resolution).
+    /// 99th percentile of the window's tick work time (nearest rank).
     pub p99_work: Duration,
+}
+
+/// The `q` quantile (0..=1) of `v` by nearest rank; reorders `v`. Zero when empty.
+pub fn quantile(v: &mut [Duration], q: f64) -> Duration {
+    if v.is_empty() {
+        return Duration::ZERO;
+    }
+    let rank = ((q.clamp(0.0, 1.0) * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    *v.select_nth_unstable(rank - 1).1
 }
 
 impl TickStats {
@@ -321,13 +281,13 @@ impl TickStats {
         self.window_missed += missed;
         self.window_late_sum += lateness;
         self.window_late_max = self.window_late_max.max(lateness);
-        self.window_late_hist.record(lateness);
+        self.window_late.push(lateness);
     }
 
     pub fn record_work(&mut self, work: Duration, period: Duration) {
         self.max_work = self.max_work.max(work);
         self.window_work_max = self.window_work_max.max(work);
-        self.window_work_hist.record(work);
+        self.window_work.push(work);
         if work > period {
             self.overruns += 1;
             self.window_overruns += 1;
@@ -359,12 +319,12 @@ impl TickStats {
                 Duration::ZERO
             },
             max_lateness: self.window_late_max,
-            p99_lateness: self.window_late_hist.quantile(0.99).unwrap_or_default(),
+            p99_lateness: quantile(&mut self.window_late, 0.99),
             max_work: self.window_work_max,
-            p99_work: self.window_work_hist.quantile(0.99).unwrap_or_default(),
+            p99_work: quantile(&mut self.window_work, 0.99),
         };
-        self.window_late_hist.clear();
-        self.window_work_hist.clear();
+        self.window_late.clear();
+        self.window_work.clear();
         // The next window starts now, so idle time counts in `seconds`.
         self.window_start = Some(now);
         self.window_first_tick = None;
@@ -566,6 +526,35 @@ mod tests {
     const MS: i64 = 1_000_000;
 
     #[test]
+    fn quantile_by_nearest_rank() {
+        let ms = |v: u64| Duration::from_millis(v);
+        assert_eq!(quantile(&mut [], 0.99), Duration::ZERO);
+        assert_eq!(quantile(&mut [ms(3)], 0.99), ms(3));
+        let mut v: Vec<Duration> = (1..=200).rev().map(ms).collect();
+        assert_eq!(quantile(&mut v, 0.99), ms(198));
+        assert_eq!(quantile(&mut v, 0.5), ms(100));
+        assert_eq!(quantile(&mut v, 1.0), ms(200));
+    }
+
+    #[test]
+    fn window_reports_lateness_p99() {
+        let mut st = TickStats::default();
+        for i in 0..1000u64 {
+            // 990 ticks 0.1 ms late, 10 ticks 3 ms late: p99 is still 0.1 ms, the max 3 ms
+            let late = if i % 100 == 7 { 3000 } else { 100 };
+            st.record(Duration::from_micros(late), 0, false);
+        }
+        let w = st.take_window();
+        assert_eq!(w.p99_lateness, Duration::from_micros(100));
+        assert_eq!(w.max_lateness, Duration::from_micros(3000));
+        st.record(Duration::from_micros(5000), 0, false);
+        st.record(Duration::from_micros(10), 0, false);
+        let w = st.take_window();
+        assert_eq!(w.p99_lateness, Duration::from_micros(5000));
+        assert_eq!(st.take_window().p99_lateness, Duration::ZERO);
+    }
+
+    #[test]
     fn grid_runs_each_point_once() {
         let mut g = TickGrid::new(Duration::from_millis(5));
         g.start_at(0);
@@ -694,26 +683,5 @@ mod tests {
         assert!(start.elapsed() >= Duration::from_millis(38));
         let w = t.stats.take_window();
         assert_eq!(w.ticks, 20);
-    }
-}
-
-#[cfg(test)]
-mod histogram_tests {
-    use super::*;
-
-    #[test]
-    fn p99_of_a_known_distribution() {
-        let mut h = Histogram::default();
-        assert_eq!(h.quantile(0.99), None);
-        for i in 0..1000u64 {
-            // 990 samples at 100 us, 10 at 5 ms: p99 is the last of the fast ones.
-            h.record(Duration::from_micros(if i < 990 { 100 } else { 5000 }));
-        }
-        assert_eq!(h.quantile(0.99), Some(Duration::from_micros(110)));
-        assert_eq!(h.quantile(0.999), Some(Duration::from_micros(5010)));
-        h.record(Duration::from_secs(1));
-        assert_eq!(h.quantile(1.0), Some(Duration::from_millis(50)));
-        h.clear();
-        assert_eq!(h.quantile(0.5), None);
     }
 }

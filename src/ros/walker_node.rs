@@ -89,14 +89,23 @@ pub struct WalkerController {
     epoch: Option<i64>,
     last_tick: Option<i64>,
     log: RosLogger,
+    /// Fully qualified node name: the prefix of the diagnostic status names, as the runtime's.
+    fqn: String,
     warned_turn: bool,
+    /// A valid cmd_vel has arrived: from then on it, not command.walk_on_start, drives the walk.
+    cmd_vel_seen: bool,
     rejected_cmd_vel: u64,
     last_rejection: Option<String>,
     rejections_logged: u64,
 }
 
 impl WalkerController {
-    pub fn new(model: Arc<RobotModel>, params: Params, log: RosLogger) -> Result<Self, ParamError> {
+    pub fn new(
+        model: Arc<RobotModel>,
+        params: Params,
+        log: RosLogger,
+        fqn: &str,
+    ) -> Result<Self, ParamError> {
         let joint_names = model.joint_names().map(String::from).collect();
         Ok(WalkerController {
             walker: Walker::new(model, params, 0.0)?,
@@ -104,7 +113,9 @@ impl WalkerController {
             epoch: None,
             last_tick: None,
             log,
+            fqn: fqn.to_string(),
             warned_turn: false,
+            cmd_vel_seen: false,
             rejected_cmd_vel: 0,
             last_rejection: None,
             rejections_logged: 0,
@@ -177,7 +188,46 @@ impl WalkerController {
                     "cmd_vel angular.z ignored: the robot has no yaw joint, it walks straight and sideways only",
                 );
             }
+            self.cmd_vel_seen = true;
             self.walker.set_command(vx, vy);
+        }
+    }
+
+    /// Walking on start (no cmd_vel yet): the walk follows gait.step_length / lateral_step and
+    /// command.walk_on_start as they are now. The walker reads them only when it is created,
+    /// so a live change of them is applied here: a new step length from the next step
+    /// boundary on (like every gait change), walk_on_start true starts walking, false stops
+    /// at the end of the step.
+    fn follow_walk_on_start(&mut self, old: &Params, new: &Params) {
+        if self.cmd_vel_seen {
+            return;
+        }
+        let (og, ng) = (&old.gait, &new.gait);
+        let (oc, nc) = (&old.command, &new.command);
+        let toggled = oc.walk_on_start != nc.walk_on_start;
+        let retarget = nc.walk_on_start
+            && (og.step_length != ng.step_length
+                || og.lateral_step != ng.lateral_step
+                || old.step_period() != new.step_period());
+        let cmd = crate::gait::planner::StepCommand {
+            length: ng.step_length,
+            lateral: ng.lateral_step,
+        };
+        if toggled && !nc.walk_on_start {
+            self.walker.set_command(0.0, 0.0);
+        } else if toggled && nc.steps > 0 {
+            self.walker.walk_steps(cmd, nc.steps);
+        } else if (toggled || retarget) && nc.steps == 0 {
+            let period = new.step_period();
+            self.walker
+                .set_command(cmd.length / period, cmd.lateral / period);
+        } else if retarget {
+            // A bounded walk (command.steps > 0) keeps its step length: the walker does not
+            // say how many of its steps are left, so the walk cannot be re-commanded here.
+            self.log.warn(
+                "gait.step_length / lateral_step changed during a walk of command.steps steps: \
+                 it applies to the next walk",
+            );
         }
     }
 
@@ -317,7 +367,9 @@ impl Controller for WalkerController {
             Ok(p) => {
                 let names: Vec<&str> = changed.iter().map(|(n, _)| n.as_str()).collect();
                 let standing = self.walker.status().phase == PhaseKind::Stand;
-                self.walker.set_params_checked(p);
+                let old = self.walker.requested_params().clone();
+                self.walker.set_params_checked(p.clone());
+                self.follow_walk_on_start(&old, &p);
                 self.log.info(&format!(
                     "parameters set: {}{}",
                     names.join(", "),
@@ -415,7 +467,7 @@ impl Controller for WalkerController {
         }
         vec![DiagnosticStatus {
             level,
-            name: format!("{}: walker", self.log.name()),
+            name: format!("{}: walker", self.fqn),
             message,
             hardware_id: w.model().name.clone(),
             values,
@@ -434,6 +486,58 @@ pub enum StartError {
     Model(#[from] crate::robot::ModelError),
     #[error("parameter {0}")]
     Params(#[from] ParamError),
+    /// A parameter problem, with where the offending value came from.
+    #[error("{error} ({origin})")]
+    From {
+        error: Box<StartError>,
+        origin: String,
+    },
+}
+
+impl StartError {
+    /// Says which `-p` rule or `--params-file` set the parameter this error is about; if it
+    /// names none of the overrides, lists them all (the problem may come from their
+    /// combination). Errors that are not about parameter values are returned as they are.
+    pub fn with_origin(self, origins: &[(String, String)]) -> StartError {
+        let about_params = match &self {
+            StartError::Params(_) => true,
+            StartError::Node(m) => m.starts_with("parameters"),
+            _ => false,
+        };
+        if !about_params || origins.is_empty() {
+            return self;
+        }
+        let text = self.to_string();
+        let mentions = |name: &str| {
+            text.match_indices(name).any(|(i, _)| {
+                let before = text[..i].chars().next_back();
+                let after = text[i + name.len()..].chars().next();
+                let ident = |c: Option<char>| {
+                    c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == '.')
+                };
+                !ident(before) && !ident(after)
+            })
+        };
+        let named = origins
+            .iter()
+            .filter(|(n, _)| mentions(n))
+            .max_by_key(|(n, _)| n.len());
+        let origin = match named {
+            Some((_, o)) => format!("set by {o}"),
+            None => format!(
+                "overrides in effect: {}",
+                origins
+                    .iter()
+                    .map(|(n, o)| format!("{n} from {o}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        };
+        StartError::From {
+            error: Box::new(self),
+            origin,
+        }
+    }
 }
 
 /// Overrides for undeclared names in this node's parameter groups are typos: refuse them.
@@ -465,8 +569,24 @@ fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
 }
 
 /// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`; `record` (the
-/// `--record` flag) overrides the `record_path` parameter.
+/// `--record` flag) overrides the `record_path` parameter. A start-up error about a parameter
+/// says which `-p` or `--params-file` set it.
 pub fn run(
+    ros: RosArgs,
+    stop: &Shutdown,
+    record: Option<std::path::PathBuf>,
+) -> Result<RunSummary, StartError> {
+    let origins = match ros.node_identity(NODE_NAME, "/") {
+        Ok(id) => {
+            let cwd = std::env::current_dir().unwrap_or_else(|_| Path::new("/").to_path_buf());
+            ros.parameter_origins(&cwd, &id.fully_qualified_name())
+        }
+        Err(_) => Vec::new(),
+    };
+    start_and_run(ros, stop, record).map_err(|e| e.with_origin(&origins))
+}
+
+fn start_and_run(
     ros: RosArgs,
     stop: &Shutdown,
     record: Option<std::path::PathBuf>,
@@ -488,7 +608,8 @@ pub fn run(
     // From here on every parameter change is checked against the robot.
     let _ = model_cell.set(model.clone());
     let log = node.logger().clone();
-    let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone())?;
+    let fqn = node.identity().fully_qualified_name();
+    let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone(), &fqn)?;
     let cfg = RuntimeConfig {
         hardware_id: model.name.clone(),
         ..RuntimeConfig::default()
@@ -593,4 +714,66 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
         id.fully_qualified_name(),
         resolve("joint_trajectory")
     ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn origins() -> Vec<(String, String)> {
+        vec![
+            (
+                "gait.step_length".into(),
+                "--params-file /tmp/a.yaml".into(),
+            ),
+            ("gait.step".into(), "-p gait.step:=1.0".into()),
+            (
+                "gait.single_support_duration".into(),
+                "-p gait.single_support_duration:=0.3".into(),
+            ),
+        ]
+    }
+
+    #[test]
+    fn start_errors_name_the_source_of_the_value() {
+        let e = StartError::Node("parameters: gait.step_length = 0.5 is outside its range".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "parameters: gait.step_length = 0.5 is outside its range (set by --params-file /tmp/a.yaml)"
+        );
+        let e = StartError::Params(ParamError::new("gait.step", "no such parameter"));
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "parameter gait.step: no such parameter (set by -p gait.step:=1.0)"
+        );
+    }
+
+    #[test]
+    fn start_errors_list_the_overrides_when_none_is_named() {
+        let e = StartError::Params(ParamError::new("command.max_step_length", "a walk fails"));
+        let s = e.with_origin(&origins()).to_string();
+        assert!(s.starts_with("parameter command.max_step_length: a walk fails (overrides in effect: gait.step_length from --params-file /tmp/a.yaml, "), "{s}");
+        assert!(
+            s.contains("gait.single_support_duration from -p gait.single_support_duration:=0.3")
+        );
+    }
+
+    #[test]
+    fn other_start_errors_are_left_alone() {
+        let e = StartError::Args("cannot read parameter file x".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "cannot read parameter file x"
+        );
+        let e = StartError::Node("cannot create the DDS participant: x".into());
+        assert_eq!(
+            e.with_origin(&origins()).to_string(),
+            "cannot create the DDS participant: x"
+        );
+        let e = StartError::Params(ParamError::new("gait.step_length", "bad"));
+        assert_eq!(
+            e.with_origin(&[]).to_string(),
+            "parameter gait.step_length: bad"
+        );
+    }
 }
