@@ -1025,9 +1025,13 @@ impl Walker {
             let load = self.load_at(t);
             offsets.push(self.servo_offset(hip, &q, &soles, load, stiffness));
         }
+        // Window times from the control grid's integer index: the same instant is the same
+        // f64 in every window, so it falls on the same side of a trajectory knot in all of them.
+        let grid = (t / dt).round();
+        let at = |k: usize| (grid + k as f64) * dt;
         let mut prev = self.status.joints;
         for k in 1..=n {
-            let tk = t + k as f64 * dt;
+            let tk = at(k);
             let (c, _, _) = self.targets_at(tk);
             let hip = point_motion(&c.hip);
             let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
@@ -1046,7 +1050,7 @@ impl Walker {
         if stiffness > 0.0 {
             // One more offset past the window, so that every point's rate comes from the same
             // central difference, whichever window it is in.
-            let tk = t + (n + 1) as f64 * dt;
+            let tk = at(n + 1);
             let (c, _, _) = self.targets_at(tk);
             let hip = point_motion(&c.hip);
             let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
