@@ -154,7 +154,12 @@ pub fn single_support_spec(
     let x_he = stance_pos.x() + design.hip_offset_x + 0.5 * travel;
     let y_centre = stance_pos.y() - s * 0.5 * separation;
     let y_hs = y_centre + s * design.lateral_shift;
-    let z_h = stance_pos.z() + gait.hip_height;
+    // The hip keeps its height above the lower foot: at lift-off the lower of stance and swing
+    // start, at touchdown the lower of stance and landing. On a step up or down both legs stay
+    // bent (above the stance foot alone, the lower leg would have to reach the step's height
+    // further, towards a straight knee).
+    let z_hs = stance_pos.z().min(swing_pos.z()) + gait.hip_height;
+    let z_he = stance_pos.z().min(landing.z()) + gait.hip_height;
     SingleSupportSpec {
         ts,
         t1: tv,
@@ -173,9 +178,9 @@ pub fn single_support_spec(
             y_he: y_hs + s * design.lateral_sway,
         },
         hip_z: HipZ {
-            z_hs: z_h,
+            z_hs,
             v_zhs: 0.0,
-            z_he: z_h,
+            z_he,
             v_zhe: 0.0,
         },
         swing: Swing {
@@ -231,13 +236,14 @@ pub fn plan_step(
     (ds, ss)
 }
 
-/// The rest pose over two feet: hip over the middle of the soles at the walking height.
+/// The rest pose over two feet: hip over the middle of the soles, at the walking height above
+/// the lower one.
 pub fn rest_pose(gait: &GaitParams, feet: [Point3<Odom>; 2]) -> Point3<Odom> {
     let [l, r] = feet;
     Point3::new(
         0.5 * (l.x() + r.x()),
         0.5 * (l.y() + r.y()),
-        0.5 * (l.z() + r.z()) + gait.hip_height,
+        l.z().min(r.z()) + gait.hip_height,
     )
 }
 
