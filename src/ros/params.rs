@@ -115,6 +115,15 @@ impl ParamSet {
     }
 }
 
+/// A set built offline (`pta_walker replay` rebuilds the node's set from a bag).
+impl FromIterator<(String, ParamValue)> for ParamSet {
+    fn from_iter<I: IntoIterator<Item = (String, ParamValue)>>(iter: I) -> Self {
+        ParamSet {
+            values: iter.into_iter().collect(),
+        }
+    }
+}
+
 /// Checks the whole candidate set; `Err(reason)` refuses the change.
 pub type Validator = Box<dyn Fn(&ParamSet) -> Result<(), String> + Send + Sync>;
 

@@ -21,7 +21,7 @@ use crate::frames::{Side, Support};
 use crate::gait::trajectory::PhaseKind;
 use crate::params::{ParamError, ParamKind, Params, DESCRIPTORS};
 use crate::robot::RobotModel;
-use crate::ros_args::{ParamValue, RosArgs};
+use crate::ros_args::{LogSeverity, ParamValue, RosArgs};
 use crate::walker::{Event, PressureReject, Touchdown, Walker};
 
 /// The node's name before `__node` remapping.
@@ -81,6 +81,74 @@ pub fn validator(model: Arc<OnceLock<Arc<RobotModel>>>) -> Validator {
     })
 }
 
+/// Where the controller's log lines go: `/rosout` and stderr in the node ([`RosLogger`]), a
+/// collection in `pta_walker replay` ([`CollectLog`]). Only the text goes through it: what the
+/// controller publishes never depends on the logger.
+pub trait WalkerLog {
+    fn log(&self, level: LogSeverity, msg: &str);
+    /// The logger's name (the node's fully qualified name), used in diagnostics.
+    fn name(&self) -> &str;
+
+    fn debug(&self, msg: &str) {
+        self.log(LogSeverity::Debug, msg);
+    }
+    fn info(&self, msg: &str) {
+        self.log(LogSeverity::Info, msg);
+    }
+    fn warn(&self, msg: &str) {
+        self.log(LogSeverity::Warn, msg);
+    }
+    fn error(&self, msg: &str) {
+        self.log(LogSeverity::Error, msg);
+    }
+}
+
+impl WalkerLog for RosLogger {
+    fn log(&self, level: LogSeverity, msg: &str) {
+        RosLogger::log(self, level, msg);
+    }
+    fn name(&self) -> &str {
+        RosLogger::name(self)
+    }
+}
+
+/// A [`WalkerLog`] that keeps the lines (shared between clones), for offline runs.
+#[derive(Clone, Debug, Default)]
+pub struct CollectLog {
+    name: String,
+    lines: Arc<std::sync::Mutex<Vec<(LogSeverity, String)>>>,
+}
+
+impl CollectLog {
+    pub fn new(name: impl Into<String>) -> Self {
+        CollectLog {
+            name: name.into(),
+            lines: Arc::default(),
+        }
+    }
+
+    /// The lines logged since the last call, oldest first.
+    pub fn take(&self) -> Vec<(LogSeverity, String)> {
+        match self.lines.lock() {
+            Ok(mut g) => std::mem::take(&mut *g),
+            Err(p) => std::mem::take(&mut *p.into_inner()),
+        }
+    }
+}
+
+impl WalkerLog for CollectLog {
+    fn log(&self, level: LogSeverity, msg: &str) {
+        let mut g = match self.lines.lock() {
+            Ok(g) => g,
+            Err(p) => p.into_inner(),
+        };
+        g.push((level, msg.to_string()));
+    }
+    fn name(&self) -> &str {
+        &self.name
+    }
+}
+
 /// The walker as a [`Controller`] of the runtime.
 pub struct WalkerController {
     walker: Walker,
@@ -88,7 +156,7 @@ pub struct WalkerController {
     /// ROS time of the walker's time zero (the first tick).
     epoch: Option<i64>,
     last_tick: Option<i64>,
-    log: RosLogger,
+    log: Box<dyn WalkerLog>,
     /// Fully qualified node name: the prefix of the diagnostic status names, as the runtime's.
     fqn: String,
     warned_turn: bool,
@@ -100,10 +168,12 @@ pub struct WalkerController {
 }
 
 impl WalkerController {
+    /// The controller of `model` with `params`, logging through `log` (a [`RosLogger`] in the
+    /// node, a [`CollectLog`] offline); `fqn` is the node's fully qualified name.
     pub fn new(
         model: Arc<RobotModel>,
         params: Params,
-        log: RosLogger,
+        log: impl WalkerLog + 'static,
         fqn: &str,
     ) -> Result<Self, ParamError> {
         let joint_names = model.joint_names().map(String::from).collect();
@@ -112,7 +182,7 @@ impl WalkerController {
             joint_names,
             epoch: None,
             last_tick: None,
-            log,
+            log: Box::new(log),
             fqn: fqn.to_string(),
             warned_turn: false,
             cmd_vel_seen: false,
