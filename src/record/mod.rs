@@ -40,6 +40,7 @@ mod error;
 mod metadata;
 mod msgdef;
 mod qos;
+mod read;
 mod recorder;
 mod recover;
 mod writer;
@@ -54,6 +55,7 @@ pub use qos::{
     offered_qos_profiles_yaml, parse_offered_qos_profiles, Durability, History, Liveliness,
     QosDuration, QosProfile, Reliability,
 };
+pub use read::{bag_mcap_path, BagRecord, BagStream, StreamEnd};
 pub use recorder::{RecordSender, Recorder, RecorderStats};
 pub use recover::{recover, RecoveryReport};
 pub use writer::{BagOptions, BagSummary, BagWriter, Compression, TopicId, TopicSpec};

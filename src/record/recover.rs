@@ -29,7 +29,7 @@ pub struct RecoveryReport {
     pub bytes_discarded: u64,
 }
 
-fn find_mcap(dir: &Path) -> Result<PathBuf, RecordError> {
+pub(crate) fn find_mcap(dir: &Path) -> Result<PathBuf, RecordError> {
     let stem = dir.file_name().and_then(|s| s.to_str()).unwrap_or("");
     let preferred = dir.join(format!("{stem}_0.mcap"));
     if preferred.is_file() {
@@ -57,6 +57,9 @@ struct Scan<'a> {
     schemas: BTreeMap<u16, (String, String, Vec<u8>)>,
     channels: BTreeMap<u16, mcap::records::Channel>,
     messages: Vec<(mcap::records::MessageHeader, std::borrow::Cow<'a, [u8]>)>,
+    /// Metadata records other than `rosbag2` (the node's parameters and robot, parameter
+    /// changes), each with the number of messages before it: replay needs them in place.
+    metadata: Vec<(usize, mcap::records::Metadata)>,
     rosbag2_distro: Option<String>,
 }
 
@@ -86,6 +89,7 @@ fn scan(buf: &[u8]) -> Scan<'_> {
                         .map(|v| v.trim().trim_matches('"').to_string());
                 }
             }
+            Ok(Record::Metadata(m)) => s.metadata.push((s.messages.len(), m)),
             Ok(Record::DataEnd(_)) => break,
             Ok(_) => {}
             Err(_) => break,
@@ -160,7 +164,8 @@ fn info_from_scan(scan: &Scan<'_>, file_name: &str, ros_distro: &str) -> BagInfo
 /// Makes a killed recording a complete bag again. If the MCAP file has its summary, only a
 /// missing `metadata.yaml` is written. Otherwise every complete record up to the first
 /// damaged or partial one is kept: the file is renamed to `*.mcap.truncated` and a complete
-/// MCAP file (same schemas, channels, messages; a `rosbag2` Metadata record; summary) is
+/// MCAP file (same schemas, channels, messages and Metadata records in the same order; a
+/// `rosbag2` Metadata record; summary) is
 /// written in its place, then `metadata.yaml`.
 pub fn recover(bag_dir: impl AsRef<Path>) -> Result<RecoveryReport, RecordError> {
     let dir = bag_dir.as_ref().to_path_buf();
@@ -222,7 +227,11 @@ pub fn recover(bag_dir: impl AsRef<Path>) -> Result<RecoveryReport, RecordError>
         channel_map.insert(*id, new_id);
     }
     let mut kept = 0u64;
-    for (h, data) in &scanned.messages {
+    let mut metadata = scanned.metadata.iter().peekable();
+    for (i, (h, data)) in scanned.messages.iter().enumerate() {
+        while let Some((_, m)) = metadata.next_if(|(before, _)| *before <= i) {
+            w.write_metadata(m).map_err(mcap_err)?;
+        }
         let Some(&channel_id) = channel_map.get(&h.channel_id) else {
             continue;
         };
@@ -237,6 +246,9 @@ pub fn recover(bag_dir: impl AsRef<Path>) -> Result<RecoveryReport, RecordError>
         if let Some(f) = info.files.first_mut() {
             f.message_count = kept;
         }
+    }
+    for (_, m) in metadata {
+        w.write_metadata(m).map_err(mcap_err)?;
     }
     let mut md = BTreeMap::new();
     md.insert(

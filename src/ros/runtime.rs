@@ -242,6 +242,9 @@ struct RecordTopics {
 
 /// The MCAP Metadata record with the node's parameters and robot at the start of a recording.
 pub const RECORD_METADATA: &str = "pta_walker";
+/// Prefix of the keys of the `pta_walker` Metadata record naming each recorded topic's role
+/// (`topic.foot_left`, `topic.joint_trajectory`, ...).
+pub const RECORD_TOPIC_PREFIX: &str = "topic.";
 /// Prefix of the Metadata records of accepted parameter changes (`pta_walker.parameters.N`).
 pub const RECORD_PARAM_CHANGE: &str = "pta_walker.parameters.";
 
@@ -324,6 +327,20 @@ impl Runtime {
             zmp: add(self.zmp.topic(), &PointStamped::ros_type(), reliable(10))?,
             diagnostics: add("/diagnostics", &DiagnosticArray::ros_type(), reliable(10))?,
         };
+        // Which recorded topic plays which part (names are resolved: namespaces and remaps).
+        let mut metadata = metadata;
+        for (role, topic) in [
+            ("foot_left", self.foot_left.topic()),
+            ("foot_right", self.foot_right.topic()),
+            ("cmd_vel", self.cmd_vel.topic()),
+            ("clock", "/clock"),
+            ("joint_trajectory", self.trajectory.topic()),
+            ("state", self.state.topic()),
+            ("zmp", self.zmp.topic()),
+            ("diagnostics", "/diagnostics"),
+        ] {
+            metadata.insert(format!("{RECORD_TOPIC_PREFIX}{role}"), topic.to_string());
+        }
         bag.write_metadata(RECORD_METADATA, metadata)?;
         let path = bag.mcap_path().to_path_buf();
         let recorder = Recorder::spawn(bag, 8192)?;
