@@ -9,6 +9,8 @@
 //! * [`params`]: the node's parameters, typed and validated.
 //! * [`offline`]: an open-loop walk sampled tick by tick (the `plan` command).
 //! * [`record`]: rosbag2 (MCAP) recording, off the control thread.
+//! * [`replay`]: a recorded bag's inputs through the walking core, outputs compared.
+//! * [`report`]: plots and a summary of a recorded bag.
 //! * [`ros_args`]: ROS 2 conventions, pure: `--ros-args`, names and remaps, parameter files.
 //! * [`ros`]: the only code that touches DDS, clocks and the process: the ROS 2 node.
 
@@ -17,6 +19,8 @@ pub mod gait;
 pub mod offline;
 pub mod params;
 pub mod record;
+pub mod replay;
+pub mod report;
 pub mod robot;
 pub mod ros;
 pub mod ros_args;

@@ -1,6 +1,8 @@
 //! pta_walker: the ROS 2 node (default) and its offline tools.
 //!
-//! `pta_walker [--ros-args ...]` runs the node; `pta_walker plan ...` plans a walk offline.
+//! `pta_walker [--ros-args ...]` runs the node; `pta_walker plan ...` plans a walk offline;
+//! `pta_walker replay BAG` replays a recording through the walking core; `pta_walker report BAG
+//! --out DIR` plots it.
 
 use clap::{Parser, Subcommand};
 use pta_walker::offline;
@@ -45,6 +47,30 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Feed a recorded bag's inputs through the walking core (no DDS) and compare its outputs
+    /// with the recorded ones, bit for bit. Exit status 0: all equal; 1: a mismatch; 2: the
+    /// bag cannot be replayed.
+    Replay {
+        /// The bag directory (or its .mcap file) recorded with --record / record_path.
+        bag: PathBuf,
+        /// Print the replayed controller's log lines.
+        #[arg(long)]
+        verbose: bool,
+        /// Print the result as JSON instead of the summary.
+        #[arg(long)]
+        json: bool,
+        /// How many mismatches to list.
+        #[arg(long, default_value_t = 10)]
+        max_listed: usize,
+    },
+    /// Plot a recorded bag (PNG) and summarise it (summary.md, summary.json).
+    Report {
+        /// The bag directory (or its .mcap file).
+        bag: PathBuf,
+        /// Output directory (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -70,7 +96,62 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
+        Some(Command::Replay {
+            bag,
+            verbose,
+            json,
+            max_listed,
+        }) => replay(&bag, verbose, json, max_listed),
+        Some(Command::Report { bag, out }) => match pta_walker::report::report(&bag, &out) {
+            Ok(r) => {
+                for f in &r.files {
+                    println!("wrote {}", f.display());
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("pta_walker report: {e}");
+                ExitCode::from(2)
+            }
+        },
         None => run_node(ros, cli.record),
+    }
+}
+
+fn replay(bag: &std::path::Path, verbose: bool, json: bool, max_listed: usize) -> ExitCode {
+    use pta_walker::replay::{replay, ReplayOptions};
+    let opts = ReplayOptions {
+        max_listed,
+        keep_log: verbose,
+    };
+    match replay(bag, &opts) {
+        Ok(r) => {
+            if json {
+                match serde_json::to_string_pretty(&r) {
+                    Ok(s) => println!("{s}"),
+                    Err(e) => {
+                        eprintln!("pta_walker replay: {e}");
+                        return ExitCode::from(2);
+                    }
+                }
+            } else {
+                if verbose {
+                    for l in &r.log {
+                        println!("[{}] t={:.3} s (tick {}): {}", l.level, l.t, l.tick, l.text);
+                    }
+                }
+                print!("{}", r.summary());
+            }
+            if r.ok() {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            }
+        }
+        Err(e) => {
+            eprintln!("pta_walker replay: {e}");
+            ExitCode::from(2)
+        }
     }
 }
 
