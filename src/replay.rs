@@ -26,7 +26,7 @@ use std::sync::Arc;
 use serde::Serialize;
 
 use crate::params::{Params, DESCRIPTORS};
-use crate::record::{BagRecord, BagStream, RecordError, StreamEnd};
+use crate::record::{BagRecord, BagStream, RecordError, StreamEnd, RECOVERED_METADATA};
 use crate::robot::RobotModel;
 use crate::ros::msgs::{
     from_wire_bytes, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
@@ -194,6 +194,8 @@ pub struct LogLine {
 pub struct ReplayReport {
     pub bag: PathBuf,
     pub complete: bool,
+    /// The bag was completed by `record::recover` after its recorder was killed.
+    pub recovered: bool,
     /// `complete`, or where and why the file ends early.
     pub end: String,
     pub node: String,
@@ -230,6 +232,9 @@ impl ReplayReport {
     pub fn summary(&self) -> String {
         let mut s = format!("replay of {}\n", self.bag.display());
         s += &format!("  bag: {}\n", self.end);
+        if self.recovered {
+            s += "  (recovered after its recorder was killed; its last tick, possibly incomplete, was not compared)\n";
+        }
         if !self.complete {
             s += "  (read with the streaming reader up to the last complete chunk";
             if self.ticks_skipped > 0 {
@@ -694,6 +699,7 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
     let mut group = Group::default();
     let mut recorder_dropped = None;
     let mut early_changes = Vec::new();
+    let mut recovered = false;
     let bag_err = |reason: String| ReplayError::Bag {
         path: bag.clone(),
         reason,
@@ -729,6 +735,7 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         report: ReplayReport {
                             bag: bag.clone(),
                             complete: false,
+                            recovered: false,
                             end: String::new(),
                             node: setup.node.clone(),
                             robot: setup.model.name.clone(),
@@ -748,6 +755,8 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         },
                         last_tick: None,
                     });
+                } else if name == RECOVERED_METADATA {
+                    recovered = true;
                 } else if name.starts_with(RECORD_PARAM_CHANGE) {
                     match rp.as_mut() {
                         Some(r) => {
@@ -862,9 +871,9 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
     };
     let complete = end == StreamEnd::Complete;
     if group.has_outputs() {
-        // In a truncated bag the last tick may have lost its last messages with the chunk
-        // being written when the recorder stopped: fed (the state goes on) but not compared.
-        r.run_tick(group, complete)?;
+        // In a truncated (or recovered) bag the last tick may have lost its last messages
+        // with the chunk being written when the recorder stopped: fed, not compared.
+        r.run_tick(group, complete && !recovered)?;
     } else if !group.is_empty() && complete {
         r.report.anomalies.push(format!(
             "inputs logged at {} ns after the last tick",
@@ -878,6 +887,7 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
         ));
     }
     r.report.complete = complete;
+    r.report.recovered = recovered;
     r.report.end = end.describe();
     r.report.recorder_dropped = recorder_dropped;
     Ok(r.report)

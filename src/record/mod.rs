@@ -57,5 +57,5 @@ pub use qos::{
 };
 pub use read::{bag_mcap_path, BagRecord, BagStream, StreamEnd};
 pub use recorder::{RecordSender, Recorder, RecorderStats};
-pub use recover::{recover, RecoveryReport};
+pub use recover::{recover, RecoveryReport, RECOVERED_METADATA};
 pub use writer::{BagOptions, BagSummary, BagWriter, Compression, TopicId, TopicSpec};

@@ -16,6 +16,9 @@ use super::metadata::{BagInfo, FileInfo, TopicInfo, BAG_FORMAT_VERSION};
 use super::qos::parse_offered_qos_profiles;
 use super::writer::{write_metadata_yaml, BagOptions, BagSummary};
 
+/// The Metadata record [`recover`] adds to a recovered bag (keys `from`, `messages`).
+pub const RECOVERED_METADATA: &str = "recovered";
+
 /// What [`recover`] did.
 #[derive(Debug, Clone)]
 pub struct RecoveryReport {
@@ -250,6 +253,16 @@ pub fn recover(bag_dir: impl AsRef<Path>) -> Result<RecoveryReport, RecordError>
     for (_, m) in metadata {
         w.write_metadata(m).map_err(mcap_err)?;
     }
+    // Says that the end of the recording was cut: its last messages may be incomplete (a
+    // replay does not compare the last tick).
+    let mut rec = BTreeMap::new();
+    rec.insert("from".to_string(), format!("{file_name}.truncated"));
+    rec.insert("messages".to_string(), kept.to_string());
+    w.write_metadata(&mcap::records::Metadata {
+        name: RECOVERED_METADATA.into(),
+        metadata: rec,
+    })
+    .map_err(mcap_err)?;
     let mut md = BTreeMap::new();
     md.insert(
         "serialized_metadata".to_string(),
