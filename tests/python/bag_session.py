@@ -5,14 +5,15 @@
                  ~/state has in support carry the robot's weight on their three sensors, the
                  swing sole is unloaded until near the end of its planned swing (so touchdown
                  detection, the measured ZMP and the feedback all run)
-  LiveLog        an rclpy subscriber (its own DDS participant) keeping every message it sees
-                 on every recorded topic, in arrival order
+  LiveLog        an rclpy subscriber (its own DDS participant, spinning in its own thread)
+                 keeping every message it sees on every recorded topic, in arrival order
   to_plain()     decoded message (rclpy, rosbags, mcap_ros2) -> plain Python data
   same()         equality of plain data, floats by value with NaN == NaN
   read_rosbags() / read_mcap_ros2() / read_streaming()   a bag read by the third-party readers
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -52,15 +53,46 @@ def topics(node_fqn: str = "/pta_walker") -> dict:
 
 
 class LiveLog:
-    """Subscribes to every recorded topic on `node` and keeps (topic, message) lists."""
+    """An rclpy participant of its own that subscribes to every recorded topic and keeps what
+    it receives, in arrival order. Raw (serialized) subscriptions and an executor spinning in a
+    thread of its own, so that ~1000 messages/s never outrun it; decoded afterwards."""
 
-    def __init__(self, node, node_fqn: str = "/pta_walker"):
-        self.received: dict = {}
+    def __init__(self, domain_id: int, node_fqn: str = "/pta_walker"):
+        import threading
+        import uuid
+
+        from ros_harness import RosPeer
+
+        self.peer = RosPeer(domain_id, f"pytest_livelog_{uuid.uuid4().hex[:8]}")
+        self.types = {}
+        self.raw: dict = {}
         self.subscriptions = {}
         for topic, (_, msg_type, qos) in topics(node_fqn).items():
-            self.received[topic] = []
-            self.subscriptions[topic] = node.create_subscription(
-                msg_type, topic, self.received[topic].append, qos)
+            self.types[topic] = msg_type
+            self.raw[topic] = []
+            self.subscriptions[topic] = self.peer.node.create_subscription(
+                msg_type, topic, self.raw[topic].append, qos, raw=True)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._spin, name="livelog", daemon=True)
+        self._thread.start()
+
+    def _spin(self):
+        while not self._stop.is_set():
+            self.peer.executor.spin_once(timeout_sec=0.05)
+
+    def close(self):
+        if self._stop.is_set():
+            return
+        self._stop.set()
+        self._thread.join(timeout=10)
+        self.peer.close()
+
+    def received(self) -> dict:
+        """topic -> [plain message] received so far."""
+        from rclpy.serialization import deserialize_message
+
+        return {t: [to_plain(deserialize_message(bytes(b), self.types[t])) for b in list(msgs)]
+                for t, msgs in self.raw.items()}
 
 
 class FakeGround:
@@ -122,9 +154,11 @@ def to_plain(obj):
     """A decoded message of rclpy, rosbags (dataclass) or mcap_ros2 (slots) as plain data."""
     if hasattr(obj, "get_fields_and_field_types"):          # rclpy
         return {k: to_plain(getattr(obj, k)) for k in obj.get_fields_and_field_types()}
-    if hasattr(obj, "__dataclass_fields__"):                 # rosbags
-        return {k: to_plain(getattr(obj, k)) for k in obj.__dataclass_fields__
-                if not k.startswith("__")}
+    if dataclasses.is_dataclass(obj):
+        # rosbags: its dataclasses also carry __msgtype__ and the constants (ROS 2 requires
+        # field names in lower case and constant names in upper case)
+        return {f.name: to_plain(getattr(obj, f.name)) for f in dataclasses.fields(obj)
+                if not f.name.startswith("__") and not f.name.isupper()}
     slots = getattr(type(obj), "__slots__", None)
     if slots and not isinstance(obj, (str, bytes, int, float)):  # mcap_ros2
         return {k: to_plain(getattr(obj, k)) for k in slots}
