@@ -6,6 +6,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -49,7 +50,6 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 struct Series {
     name: String,
     colour: RGBColor,
-    dashed: bool,
     points: Vec<(f64, f64)>,
 }
 
@@ -58,13 +58,8 @@ impl Series {
         Series {
             name: name.into(),
             colour,
-            dashed: false,
             points,
         }
-    }
-    fn dashed(mut self) -> Self {
-        self.dashed = true;
-        self
     }
 }
 
@@ -155,33 +150,36 @@ fn panel(
     Ok(())
 }
 
+/// Draws each series as 1-px polylines, repeated one pixel right and one pixel down, which
+/// reads as a 2-px line (plotters draws wider lines as polygons, and those spike across the
+/// picture on near-vertical segments, e.g. a margin that jumps within one tick).
 fn draw_series<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     series: &[Series],
 ) -> Result<(), String> {
+    let (w, h) = chart.plotting_area().dim_in_pixel();
+    let xr = chart.x_range();
+    let yr = chart.y_range();
+    let dx = (xr.end - xr.start) / f64::from(w.max(1));
+    let dy = (yr.end - yr.start) / f64::from(h.max(1));
     for s in series {
-        let style = s.colour.stroke_width(2);
+        let style = s.colour.stroke_width(1);
         let mut labelled = false;
         for seg in segments(&s.points) {
-            let anno = if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(seg, 6, 4, style))
-                    .map_err(|e| e.to_string())?
-            } else {
-                chart
-                    .draw_series(LineSeries::new(seg, style))
-                    .map_err(|e| e.to_string())?
-            };
-            if !labelled {
-                let c = s.colour;
-                anno.label(s.name.clone()).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
-                });
-                labelled = true;
+            for (ox, oy) in [(0.0, 0.0), (dx, 0.0), (0.0, -dy)] {
+                let anno = chart
+                    .draw_series(LineSeries::new(
+                        seg.iter().map(|&(x, y)| (x + ox, y + oy)),
+                        style,
+                    ))
+                    .map_err(|e| e.to_string())?;
+                if !labelled {
+                    let c = s.colour;
+                    anno.label(s.name.clone()).legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                    labelled = true;
+                }
             }
         }
     }
@@ -348,8 +346,7 @@ fn zmp(path: &Path, d: &BagData, prints: &[Footprint]) -> Result<(), String> {
             st.iter()
                 .map(|s| (s.zmp_model[0], s.zmp_model[1]))
                 .collect(),
-        )
-        .dashed(),
+        ),
     ];
     draw_series(&mut chart, &series)?;
     for (side, c) in [(0, LEFT), (1, RIGHT)] {
@@ -390,8 +387,7 @@ fn margin(path: &Path, d: &BagData, events: &[TouchdownEvent]) -> Result<(), Str
             "model ZMP",
             MODEL,
             st.iter().map(|s| (s.t, s.model_margin * mm)).collect(),
-        )
-        .dashed(),
+        ),
         Series::new(
             "support polygon edge",
             RGBColor(150, 150, 150),
