@@ -63,6 +63,14 @@ enum Command {
         #[arg(long, default_value_t = 10)]
         max_listed: usize,
     },
+    /// Complete a bag whose recorder was killed (kill -9, power cut): rewrites the MCAP file
+    /// with everything up to its last complete chunk, a summary and metadata.yaml, so that
+    /// readers that need them (rosbags, ros2 bag, indexed MCAP readers) open it. The original
+    /// file is kept as *.mcap.truncated.
+    Recover {
+        /// The bag directory.
+        bag: PathBuf,
+    },
     /// Plot a recorded bag (PNG) and summarise it (summary.md, summary.json).
     Report {
         /// The bag directory (or its .mcap file).
@@ -102,6 +110,31 @@ fn main() -> ExitCode {
             json,
             max_listed,
         }) => replay(&bag, verbose, json, max_listed),
+        Some(Command::Recover { bag }) => match pta_walker::record::recover(&bag) {
+            Ok(r) if r.was_complete => {
+                println!(
+                    "{} was complete: nothing to do",
+                    r.summary.mcap_path.display()
+                );
+                ExitCode::SUCCESS
+            }
+            Ok(r) => {
+                println!(
+                    "recovered {} messages into {} ({} bytes of a partial record discarded; the original is {})",
+                    r.summary.info.message_count,
+                    r.summary.mcap_path.display(),
+                    r.bytes_discarded,
+                    r.truncated_copy
+                        .as_deref()
+                        .map_or("gone".into(), |p| p.display().to_string())
+                );
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("pta_walker recover: {e}");
+                ExitCode::from(2)
+            }
+        },
         Some(Command::Report { bag, out }) => match pta_walker::report::report(&bag, &out) {
             Ok(r) => {
                 for f in &r.files {

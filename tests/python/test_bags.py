@@ -319,6 +319,15 @@ def test_kill_9_bag_reads_up_to_the_last_second(ros, node_process, tmp_path):
     res = run_cli("report", bag, "--out", out)
     assert res.returncode == 0, res.stderr
     assert json.loads((out / "summary.json").read_text())["complete"] is False
+    # `pta_walker recover` completes it for the readers that need a summary (rosbags)
+    res = run_cli("recover", bag)
+    assert res.returncode == 0 and "recovered" in res.stdout, res
+    assert (bag / "metadata.yaml").is_file()
+    rb = read_rosbags(bag)
+    assert {t: len(v) for t, v in rb.items()} == {t: len(v) for t, v in read.items()}
+    rc, rep2, err = replay_json(bag)
+    assert rc == 0 and rep2["recovered"] is True, json.dumps(rep2, indent=1)[:3000] + err
+    assert rep2["ticks_compared"] + rep2["ticks_skipped"] == rep["ticks_compared"] + rep["ticks_skipped"]
 
 
 def test_replay_and_report_refuse_a_missing_bag_clearly(tmp_path):
