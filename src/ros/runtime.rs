@@ -227,6 +227,8 @@ pub struct Recording {
     topics: RecordTopics,
     clock_buf: Vec<Time>,
     param_changes: u64,
+    /// The recorder's error (full disk, ...) has been logged.
+    error_logged: bool,
 }
 
 struct RecordTopics {
@@ -350,6 +352,7 @@ impl Runtime {
             topics,
             clock_buf: Vec::with_capacity(64),
             param_changes: 0,
+            error_logged: false,
         });
         Ok(path)
     }
@@ -626,6 +629,14 @@ impl Runtime {
         });
         status.extend(controller.diagnostics(now));
         if let Some(st) = self.recording_stats() {
+            if let (Some(e), Some(r)) = (&st.error, self.recording.as_mut()) {
+                if !r.error_logged {
+                    r.error_logged = true;
+                    self.node.logger().error(&format!(
+                        "recording stopped: {e}; walking on without recording"
+                    ));
+                }
+            }
             let level = if st.error.is_some() {
                 DiagnosticStatus::ERROR
             } else if st.dropped() > 0 {
