@@ -336,3 +336,50 @@ def test_replay_and_report_refuse_a_missing_bag_clearly(tmp_path):
         res = run_cli(*args)
         assert res.returncode == 2, res
         assert str(missing) in res.stderr and "no such file" in res.stderr, res.stderr
+
+
+def test_unwritable_record_path_is_reported_and_the_node_walks_on(ros, node_process):
+    from trajectory_msgs.msg import JointTrajectory
+    bad = "/proc/pta_walker_no_such_dir/bag"   # /proc refuses new directories, even to root
+    proc = node_process("--record", bad)
+    proc.wait_for_output(r"not recording: .*pta_walker_no_such_dir.*walking on", timeout=20)
+    got = ros.collect(JointTrajectory, "/joint_trajectory", topics()["/joint_trajectory"][2])
+    ros.wait_for(lambda: len(got) >= 20, 20, what="joint_trajectory from the node")
+    assert proc.running
+
+
+def test_full_disk_stops_the_recording_not_the_node(ros, node_process, tmp_path):
+    """A 160 kB tmpfs fills within seconds of walking: the recorder reports the error in
+    /diagnostics (and the log), the node keeps publishing, and what was flushed before the
+    disk filled still reads."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from trajectory_msgs.msg import JointTrajectory
+    mnt = tmp_path / "small_disk"
+    mnt.mkdir()
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=160k", "tmpfs", str(mnt)],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, f"cannot mount a tmpfs (the test needs root): {res.stderr}"
+    try:
+        proc = node_process("--record", mnt / "bag")
+        ground, cmd, _ = start_session(ros, proc, live=False)
+        cmd.publish(twist(0.03))
+        diags = ros.collect(DiagnosticArray, "/diagnostics", topics()["/diagnostics"][2])
+
+        def recording_error():
+            for arr in diags:
+                for s in arr.status:
+                    if s.name.endswith(": recording") and to_plain(s)["level"] == 2:  # ERROR
+                        return s
+            return None
+        status = ros.wait_for(recording_error, 40, what="a recording error in /diagnostics")
+        assert "No space left on device" in status.message, status.message
+        got = ros.collect(JointTrajectory, "/joint_trajectory", topics()["/joint_trajectory"][2])
+        ros.wait_for(lambda: len(got) >= 50, 20, what="joint_trajectory after the disk filled")
+        assert proc.running
+        ground.stop()
+        proc.wait_for_output(r"recording stopped: .*No space left on device.*walking on", 10)
+        assert proc.stop(sig=signal.SIGINT, timeout=20) == 0
+        read, _ = read_streaming(mnt / "bag" / "bag_0.mcap")
+        assert len(read.get("/joint_trajectory", [])) > 0
+    finally:
+        subprocess.run(["umount", "-l", str(mnt)], capture_output=True)
