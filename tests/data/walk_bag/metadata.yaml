@@ -2,10 +2,10 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 5600000000
+    nanoseconds: 5650000000
   starting_time:
-    nanoseconds_since_epoch: 1797180127750000000
-  message_count: 785
+    nanoseconds_since_epoch: 1797182014000000000
+  message_count: 792
   topics_with_message_count:
     - topic_metadata:
         name: /foot_pressure/left
@@ -28,7 +28,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_34b3fbf5a48968561d84a89fb29bc1bb5e414cdc69229551739728f631f17f87
-      message_count: 220
+      message_count: 222
     - topic_metadata:
         name: /foot_pressure/right
         type: pta_walker_msgs/msg/FootPressure
@@ -50,7 +50,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_34b3fbf5a48968561d84a89fb29bc1bb5e414cdc69229551739728f631f17f87
-      message_count: 220
+      message_count: 222
     - topic_metadata:
         name: /cmd_vel
         type: geometry_msgs/msg/Twist
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e
-      message_count: 113
+      message_count: 114
     - topic_metadata:
         name: /pta_walker/state
         type: pta_walker_msgs/msg/WalkState
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_2b438050dd3f32566e25f9429246e815e7e578b62cda53ee7db266b433ea3dcf
-      message_count: 113
+      message_count: 114
     - topic_metadata:
         name: /pta_walker/zmp
         type: geometry_msgs/msg/PointStamped
@@ -160,7 +160,7 @@ rosbag2_bagfile_information:
               nsec: 854775807
             avoid_ros_namespace_conventions: false
         type_description_hash: RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897
-      message_count: 113
+      message_count: 114
     - topic_metadata:
         name: /diagnostics
         type: diagnostic_msgs/msg/DiagnosticArray
@@ -190,9 +190,9 @@ rosbag2_bagfile_information:
   files:
     - path: walk_bag_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797180127750000000
+        nanoseconds_since_epoch: 1797182014000000000
       duration:
-        nanoseconds: 5600000000
-      message_count: 785
+        nanoseconds: 5650000000
+      message_count: 792
   custom_data: ~
   ros_distro: kilted
