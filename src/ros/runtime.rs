@@ -227,6 +227,8 @@ pub struct Recording {
     topics: RecordTopics,
     clock_buf: Vec<Time>,
     param_changes: u64,
+    /// The recorder's error (full disk, ...) has been logged.
+    error_logged: bool,
 }
 
 struct RecordTopics {
@@ -242,6 +244,9 @@ struct RecordTopics {
 
 /// The MCAP Metadata record with the node's parameters and robot at the start of a recording.
 pub const RECORD_METADATA: &str = "pta_walker";
+/// Prefix of the keys of the `pta_walker` Metadata record naming each recorded topic's role
+/// (`topic.foot_left`, `topic.joint_trajectory`, ...).
+pub const RECORD_TOPIC_PREFIX: &str = "topic.";
 /// Prefix of the Metadata records of accepted parameter changes (`pta_walker.parameters.N`).
 pub const RECORD_PARAM_CHANGE: &str = "pta_walker.parameters.";
 
@@ -324,6 +329,20 @@ impl Runtime {
             zmp: add(self.zmp.topic(), &PointStamped::ros_type(), reliable(10))?,
             diagnostics: add("/diagnostics", &DiagnosticArray::ros_type(), reliable(10))?,
         };
+        // Which recorded topic plays which part (names are resolved: namespaces and remaps).
+        let mut metadata = metadata;
+        for (role, topic) in [
+            ("foot_left", self.foot_left.topic()),
+            ("foot_right", self.foot_right.topic()),
+            ("cmd_vel", self.cmd_vel.topic()),
+            ("clock", "/clock"),
+            ("joint_trajectory", self.trajectory.topic()),
+            ("state", self.state.topic()),
+            ("zmp", self.zmp.topic()),
+            ("diagnostics", "/diagnostics"),
+        ] {
+            metadata.insert(format!("{RECORD_TOPIC_PREFIX}{role}"), topic.to_string());
+        }
         bag.write_metadata(RECORD_METADATA, metadata)?;
         let path = bag.mcap_path().to_path_buf();
         let recorder = Recorder::spawn(bag, 8192)?;
@@ -333,6 +352,7 @@ impl Runtime {
             topics,
             clock_buf: Vec::with_capacity(64),
             param_changes: 0,
+            error_logged: false,
         });
         Ok(path)
     }
@@ -609,6 +629,14 @@ impl Runtime {
         });
         status.extend(controller.diagnostics(now));
         if let Some(st) = self.recording_stats() {
+            if let (Some(e), Some(r)) = (&st.error, self.recording.as_mut()) {
+                if !r.error_logged {
+                    r.error_logged = true;
+                    self.node.logger().error(&format!(
+                        "recording stopped: {e}; walking on without recording"
+                    ));
+                }
+            }
             let level = if st.error.is_some() {
                 DiagnosticStatus::ERROR
             } else if st.dropped() > 0 {
