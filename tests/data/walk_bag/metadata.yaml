@@ -4,7 +4,7 @@ rosbag2_bagfile_information:
   duration:
     nanoseconds: 5650000000
   starting_time:
-    nanoseconds_since_epoch: 1797182014000000000
+    nanoseconds_since_epoch: 1797183017350000000
   message_count: 792
   topics_with_message_count:
     - topic_metadata:
@@ -190,7 +190,7 @@ rosbag2_bagfile_information:
   files:
     - path: walk_bag_0.mcap
       starting_time:
-        nanoseconds_since_epoch: 1797182014000000000
+        nanoseconds_since_epoch: 1797183017350000000
       duration:
         nanoseconds: 5650000000
       message_count: 792
