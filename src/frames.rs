@@ -187,3 +187,43 @@ impl Support {
         }
     }
 }
+
+/// An axis-aligned rectangle in a sole frame (feet are kept flat and without yaw): the sole's
+/// contact area, or the part of it that is supported.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleRect {
+    pub min_x: f64,
+    pub max_x: f64,
+    pub min_y: f64,
+    pub max_y: f64,
+}
+
+impl SoleRect {
+    pub fn half_length(&self) -> f64 {
+        0.5 * (self.max_x - self.min_x)
+    }
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.max_y - self.min_y)
+    }
+    pub fn centre(&self) -> (f64, f64) {
+        (
+            0.5 * (self.min_x + self.max_x),
+            0.5 * (self.min_y + self.max_y),
+        )
+    }
+
+    /// The largest rectangle inside `self`, aligned with it, centred at (x, y) (clamped into
+    /// `self`), no smaller than `min_half` each way.
+    pub fn largest_around(&self, x: f64, y: f64, min_half: f64) -> SoleRect {
+        let x = x.clamp(self.min_x + min_half, self.max_x - min_half);
+        let y = y.clamp(self.min_y + min_half, self.max_y - min_half);
+        let hx = (x - self.min_x).min(self.max_x - x).max(min_half);
+        let hy = (y - self.min_y).min(self.max_y - y).max(min_half);
+        SoleRect {
+            min_x: x - hx,
+            max_x: x + hx,
+            min_y: y - hy,
+            max_y: y + hy,
+        }
+    }
+}
