@@ -37,8 +37,6 @@ fn steady_step(model: &RobotModel, p: &Params) -> (Phase, Phase) {
         kind: PhaseKind::Double,
         stance: Side::Left,
         step: 2,
-        soles: [model.legs[0].sole, model.legs[1].sole],
-        ds_duration: None,
     };
     let mut kin = Kinematics::for_dynamics(model);
     let report = optimise(

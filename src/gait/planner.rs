@@ -21,7 +21,7 @@
 use super::hermite::Cubic;
 use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
 use super::trajectory::{load_on, Axis, Motion, Phase, PhaseKind, Traj3, LOAD_EVEN};
-use crate::frames::{Odom, Point3, Side, SoleRect, Support};
+use crate::frames::{Odom, Point3, Side, Support};
 use crate::params::GaitParams;
 
 /// What one step should do, already clamped to the allowed range.
@@ -97,10 +97,6 @@ pub struct StepStart {
     pub stance: Side,
     /// Index the coming single support will have.
     pub step: u32,
-    /// The supported part of each sole (see [`Phase::soles`]).
-    pub soles: [SoleRect; 2],
-    /// Duration of the double support, if not the gait's (a re-plan in the middle of one).
-    pub ds_duration: Option<f64>,
 }
 
 /// Where the swing foot lands for a step from `stance_pos` with the swing foot at `swing_pos`.
@@ -154,10 +150,8 @@ pub fn single_support_spec(
     let s = start.stance.sign();
     let v = boundary_speed(gait, cmd.length);
     let travel = gait.hip_travel_ratio * cmd.length;
-    // Hip x relative to the middle of the stance sole's supported part.
-    let x_ref = stance_pos.x() + start.soles[start.stance.index()].centre().0;
-    let x_hs = x_ref + design.hip_offset_x - 0.5 * travel;
-    let x_he = x_ref + design.hip_offset_x + 0.5 * travel;
+    let x_hs = stance_pos.x() + design.hip_offset_x - 0.5 * travel;
+    let x_he = stance_pos.x() + design.hip_offset_x + 0.5 * travel;
     let y_centre = stance_pos.y() - s * 0.5 * separation;
     let y_hs = y_centre + s * design.lateral_shift;
     // The hip keeps its height above the lower foot: at lift-off the lower of stance and swing
@@ -207,10 +201,10 @@ pub fn plan_step(
 ) -> (Phase, Phase) {
     let spec = single_support_spec(gait, start, cmd, separation, design);
     let (ss_hip, ss_swing) = pta::single_support(&spec);
-    let ds_duration = start.ds_duration.unwrap_or(match start.kind {
+    let ds_duration = match start.kind {
         PhaseKind::Start => gait.start_duration,
         _ => gait.double_support_duration,
-    });
+    };
     // The weight moves from where it was (both feet when starting, the other foot after a
     // single support) onto the coming stance foot.
     let from = match start.kind {
@@ -225,7 +219,6 @@ pub fn plan_step(
         hip: Traj3::hermite(&start.hip, &ss_hip.start(), ds_duration),
         feet: start.feet,
         load: [from, load_on(start.stance)],
-        soles: start.soles,
     };
     let stance = start.stance;
     let stance_pos = start.feet[stance.index()].end().p;
@@ -239,7 +232,6 @@ pub fn plan_step(
         hip: ss_hip,
         feet,
         load: [load_on(stance); 2],
-        soles: start.soles,
     };
     (ds, ss)
 }
@@ -255,15 +247,13 @@ pub fn rest_pose(gait: &GaitParams, feet: [Point3<Odom>; 2]) -> Point3<Odom> {
     )
 }
 
-/// The final double support from `hip` to rest, after a single support on `stance`, on the
-/// supported parts `soles` of the feet.
+/// The final double support from `hip` to rest, after a single support on `stance`.
 pub fn plan_stop(
     gait: &GaitParams,
     hip: &Motion,
     feet: [Traj3; 2],
     step: u32,
     stance: Side,
-    soles: [SoleRect; 2],
 ) -> Phase {
     let rest = rest_pose(gait, [feet[0].end().p, feet[1].end().p]);
     let duration = gait.double_support_duration;
@@ -275,12 +265,11 @@ pub fn plan_stop(
         hip: Traj3::hermite(hip, &Motion::at_rest(rest), duration),
         feet,
         load: [load_on(stance), LOAD_EVEN],
-        soles,
     }
 }
 
-/// Standing still, forever, on the supported parts `soles` of the feet.
-pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32, soles: [SoleRect; 2]) -> Phase {
+/// Standing still, forever.
+pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32) -> Phase {
     Phase {
         kind: PhaseKind::Stand,
         support: Support::Both,
@@ -289,7 +278,6 @@ pub fn stand(hip: Point3<Odom>, feet: [Point3<Odom>; 2], step: u32, soles: [Sole
         hip: Traj3::hold(hip),
         feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],
         load: [LOAD_EVEN; 2],
-        soles,
     }
 }
 

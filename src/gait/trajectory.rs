@@ -243,9 +243,6 @@ pub struct Phase {
     /// The planned share of the weight on the left and right sole at the phase's start and
     /// end; in between it moves over along a smoothstep (C1: no jump in value or rate).
     pub load: [[f64; 2]; 2],
-    /// The part of each sole (in its sole frame) that is supported: the URDF's sole unless the
-    /// sensors showed the foot stands on less (a block edge). Margins are taken against it.
-    pub soles: [crate::frames::SoleRect; 2],
 }
 
 /// Weight shares: all on one sole.

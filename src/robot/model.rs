@@ -103,7 +103,29 @@ pub struct JointInfo {
     pub link: usize,
 }
 
-pub use crate::frames::SoleRect;
+/// An axis-aligned rectangle in a sole frame: the sole's contact area.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SoleRect {
+    pub min_x: f64,
+    pub max_x: f64,
+    pub min_y: f64,
+    pub max_y: f64,
+}
+
+impl SoleRect {
+    pub fn half_length(&self) -> f64 {
+        0.5 * (self.max_x - self.min_x)
+    }
+    pub fn half_width(&self) -> f64 {
+        0.5 * (self.max_y - self.min_y)
+    }
+    pub fn centre(&self) -> (f64, f64) {
+        (
+            0.5 * (self.min_x + self.max_x),
+            0.5 * (self.min_y + self.max_y),
+        )
+    }
+}
 
 /// A leg the walker drives.
 #[derive(Clone, Debug)]

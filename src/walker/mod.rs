@@ -224,7 +224,7 @@ impl Walker {
         let hip = planner::rest_pose(&params.gait, feet);
         let kin = Kinematics::for_dynamics(&model);
         let separation = model.foot_separation();
-        let stand = planner::stand(hip, feet, 0, model_soles(&model));
+        let stand = planner::stand(hip, feet, 0);
         let mut w = Walker {
             kin,
             timeline: Timeline::new(Scheduled::new(t, stand)),
@@ -534,8 +534,6 @@ impl Walker {
             kind: PhaseKind::Start,
             stance,
             step: cur.phase.step + 1,
-            soles: cur.phase.soles,
-            ds_duration: None,
         };
         // The first step's design is searched while standing, a bounded number of evaluations
         // per tick; the walk starts at the tick the search completes.
@@ -640,8 +638,6 @@ impl Walker {
             kind: PhaseKind::Double,
             stance: start.stance.other(),
             step: start.step + 1,
-            soles: self.landed_soles(&ss.soles, start.stance.other()),
-            ds_duration: None,
         };
         let gait = &self.requested_params().gait;
         self.search = Some(DesignSearch::new(
@@ -855,14 +851,12 @@ impl Walker {
                     if !self.walking || self.steps_left == Some(0) {
                         self.walking = false;
                         self.search = None;
-                        let soles = self.landed_soles(&last.phase.soles, stance.other());
                         let stop = planner::plan_stop(
                             &self.params.gait,
                             &end.hip,
                             feet,
                             last.phase.step,
                             stance,
-                            soles,
                         );
                         self.timeline.push(Scheduled::new(end_t, stop));
                     } else {
@@ -872,19 +866,13 @@ impl Walker {
                             kind: PhaseKind::Double,
                             stance: stance.other(),
                             step: last.phase.step + 1,
-                            soles: self.landed_soles(&last.phase.soles, stance.other()),
-                            ds_duration: None,
                         };
                         self.push_step(&start, end_t);
                     }
                 }
                 PhaseKind::Stop | PhaseKind::Start | PhaseKind::Double => {
-                    let stand = planner::stand(
-                        end.hip.p,
-                        [end.feet[0].p, end.feet[1].p],
-                        last.phase.step,
-                        last.phase.soles,
-                    );
+                    let stand =
+                        planner::stand(end.hip.p, [end.feet[0].p, end.feet[1].p], last.phase.step);
                     self.timeline.push(Scheduled::new(end_t, stand));
                 }
                 PhaseKind::Stand => return,
@@ -976,8 +964,7 @@ impl Walker {
         let joints = self.joints_for(&hip, &feet, &prev);
         self.kin
             .update(&self.model, &hip, &joints.q, &joints.qd, &joints.qdd);
-        let soles = self.timeline.at(t).0.phase.soles;
-        let (ground, poly) = support_of(support, &soles, &feet);
+        let (ground, poly) = support_of(&self.model, support, &feet);
         let zmp_model = model_zmp(&self.model, &self.kin.frames, ground);
         let zmp_measured = if self.live {
             let mut acc = CopAccumulator::default();
@@ -1106,28 +1093,11 @@ impl Walker {
         tau.map(|t| t / stiffness)
     }
 
-    /// The supported soles after `landed` has touched down: its own support is not known
-    /// until the sensors show it (the whole URDF sole until then).
-    fn landed_soles(
-        &self,
-        before: &[crate::frames::SoleRect; 2],
-        landed: Side,
-    ) -> [crate::frames::SoleRect; 2] {
-        let mut s = *before;
-        s[landed.index()] = self.model.legs[landed.index()].sole;
-        s
-    }
-
     /// The planned weight shares at `t`.
     fn load_at(&self, t: f64) -> [f64; 2] {
         let (s, local) = self.timeline.at(t);
         s.phase.load_at(local)
     }
-}
-
-/// The URDF's sole rectangles.
-fn model_soles(model: &RobotModel) -> [crate::frames::SoleRect; 2] {
-    [model.legs[0].sole, model.legs[1].sole]
 }
 
 /// The soles' start positions in odom: below the hips, on the ground.
@@ -1267,15 +1237,12 @@ fn check_walk(
     let g = &params.gait;
     let feet = start_feet(model);
     let hip = planner::rest_pose(g, feet);
-    let soles = model_soles(model);
     let mut start = StepStart {
         hip: Motion::at_rest(hip),
         feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],
         kind: PhaseKind::Start,
         stance: g.first_support,
         step: 1,
-        soles,
-        ds_duration: None,
     };
     let mut t0 = 0.0;
     let mut sample =
@@ -1307,17 +1274,8 @@ fn check_walk(
             kind: PhaseKind::Double,
             stance: start.stance.other(),
             step: start.step + 1,
-            soles,
-            ds_duration: None,
         };
     }
-    let stop = planner::plan_stop(
-        g,
-        &start.hip,
-        start.feet,
-        start.step,
-        start.stance.other(),
-        soles,
-    );
+    let stop = planner::plan_stop(g, &start.hip, start.feet, start.step, start.stance.other());
     sample(&stop, t0)
 }

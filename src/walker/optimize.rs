@@ -325,7 +325,7 @@ pub fn sample_margins(
     let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
     let j = model.solve_legs_for_planning(&hip, &feet, limits)?;
     kin.update(model, &hip, &j.q, &j.qd, &j.qdd);
-    let (ground, poly) = support_of(phase.support, &phase.soles, &feet);
+    let (ground, poly) = support_of(model, phase.support, &feet);
     let Some(z) = model_zmp(model, &kin.frames, ground) else {
         return Ok(Margins {
             signed: f64::NEG_INFINITY,
@@ -336,7 +336,7 @@ pub fn sample_margins(
     let signed = poly.signed_distance(z);
     let (x, y) = match phase.support {
         Support::Single(s) => {
-            let rect = &phase.soles[s.index()];
+            let rect = &model.leg(s).sole;
             let (cx, cy) = rect.centre();
             let f = &feet[s.index()].p;
             (
@@ -395,14 +395,9 @@ pub fn point_motion(m: &crate::gait::trajectory::Motion) -> PointMotion {
     }
 }
 
-/// The ground height and support polygon for a support state with the feet at `feet` and
-/// their supported parts `soles`.
-pub fn support_of(
-    support: Support,
-    soles: &[crate::frames::SoleRect; 2],
-    feet: &[PointMotion; 2],
-) -> (f64, Polygon) {
-    let sole = |i: usize| Polygon::sole(&soles[i], feet[i].p.x, feet[i].p.y);
+/// The ground height and support polygon for a support state with the feet at `feet`.
+pub fn support_of(model: &RobotModel, support: Support, feet: &[PointMotion; 2]) -> (f64, Polygon) {
+    let sole = |i: usize| Polygon::sole(&model.legs[i].sole, feet[i].p.x, feet[i].p.y);
     match support {
         Support::Single(s) => (feet[s.index()].p.z, sole(s.index())),
         Support::Both => (
