@@ -3,7 +3,8 @@
 Definitions (also written into the report under "definitions"):
 - Foot loaded: sole normal force above contact_state.on_fraction x weight, unloaded again below
   off_fraction x weight (hysteresis).
-- Touchdown: a foot becomes loaded after having been unloaded for at least min_air_s. Its
+- Touchdown: a foot becomes loaded after having been unloaded for at least min_air_s, during
+  which its sole frame was at least min_clearance_m higher than where it is loaded again. Its
   contact instant is the first physics step of the uninterrupted run of ground contacts that led
   to the loading. Touchdowns after a fall are not counted. steps_completed = all touchdowns.
 - touchdown_velocity_mps: downward speed of the sole frame over the last physics step before the
@@ -50,6 +51,7 @@ class Recorder:
         # touchdown state
         cs = sim.cfg["contact_state"]
         self.min_air, self.window = cs["min_air_s"], cs["impact_window_s"]
+        self.min_clearance = cs["min_clearance_m"]
         self.events: list[dict] = []
         self._prev_loaded = dict(sim.loaded)
         self._off_since = {s: (None if sim.loaded[s] else 0.0) for s in self.sides}
@@ -101,7 +103,9 @@ class Recorder:
                 self._apex[s] = max(self._apex[s], float(p[2]))
             if ld and not self._prev_loaded[s]:
                 off = self._off_since[s]
-                if off is not None and t0 - off >= self.min_air - 1e-9 and not sim.fell:
+                rose = (self._apex[s] is None
+                        or self._apex[s] - float(p[2]) >= self.min_clearance - 1e-12)
+                if off is not None and t0 - off >= self.min_air - 1e-9 and rose and not sim.fell:
                     run = self._run[s] or {"t": t0, "v": np.zeros(3), "peak": c.normal_force}
                     ev = {"foot": s, "t_contact": run["t"], "t_loaded": t0,
                           "vz": float(run["v"][2]), "speed": float(np.linalg.norm(run["v"])),

@@ -81,6 +81,9 @@ CONTACT_STATE = {
     "on_fraction": 0.05,     # loaded above 5 % of the weight (~1.0 N for Dany Walker)
     "off_fraction": 0.02,    # unloaded below 2 % (~0.4 N)
     "min_air_s": 0.10,       # an unloaded spell shorter than this is not a new step
+    # ... nor is one in which the sole was never this much higher than where it loads again
+    # (a landed foot whose load flickers around off_fraction while the weight shifts is one step).
+    "min_clearance_m": 0.003,
     # Peak normal force after a touchdown is taken over this window after the first contact.
     "impact_window_s": 0.10,
 }
