@@ -28,7 +28,8 @@ def test_paper_terrains():
     assert len(e2.terrain) >= 3
     for b in e2.terrain:
         assert b["size"] == pytest.approx([0.10, 0.08, 0.02])
-        assert 0.15 - 1e-9 <= b["pos"][0] - 0.05 and b["pos"][0] + 0.05 <= 0.50 + 1e-9
+        # "begin at about 15 cm ... end at about 50 cm" (paper 5.1.2)
+        assert 0.15 - 1e-9 <= b["pos"][0] - 0.05 and b["pos"][0] + 0.05 <= 0.52 + 1e-9
     assert scenario.load("fast-flat").node_parameters["gait.single_support_duration"] == 1.0
     assert scenario.load("flat").steps == 20
 

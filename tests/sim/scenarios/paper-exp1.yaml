@@ -14,11 +14,10 @@ node_parameters:
   gait.double_support_duration: 2.0   # Td, s (not in the paper; open loop with the 4 cm swing
                                       # 1 and 2 s walk, 3 s falls in the toe strike below)
   gait.step_length: 0.10              # Ls, m
-  # Suggested: the swing apex runs ~9 mm low in simulation (servo sag under gravity, README):
-  # with the default 0.03 m the leading foot's toe clips the 1 cm edge mid-swing, and with the
-  # sag compensated the trailing foot's toe stubs it and the robot falls. 0.04 m lets the
-  # leading foot clear it; the trailing toe, 1 cm behind the edge at the start, still strikes
-  # it on lift-off (open loop 0.94 x weight, no fall).
+  # Suggested: 0.04 m. Found before the node compensated servo sag (the apex then ran ~9 mm
+  # low): 0.03 m clipped the 1 cm edge with the leading toe mid-swing. With 0.04 m (the apex
+  # now reaches it: 40 mm measured) the leading foot clears it; the trailing toe, 1 cm behind
+  # the edge at the start, still strikes it on lift-off (a bump, not counted as a touchdown).
   gait.swing_height: 0.04
 command:
   steps: 6
