@@ -5,7 +5,9 @@
 //!
 //! `cargo bench --bench tick_budget`
 
-use pta_walker::{ParamValue, Params, RobotModel, Side, Walker};
+mod common;
+
+use pta_walker::{ParamValue, Params, RobotModel, Walker};
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -21,24 +23,8 @@ fn run(rate: f64, seconds: f64) -> Vec<f64> {
     let mut times = Vec::with_capacity(n);
     for i in 0..n {
         let t = i as f64 * dt;
-        // Flat ground: a sole on the ground carries load, shared when both are.
-        let f = w.status().targets.feet;
-        let on = [f[0].p.z() <= 2e-4, f[1].p.z() <= 2e-4];
-        let share = match on {
-            [true, true] => 0.5,
-            _ => 1.0,
-        };
-        let load = |on: bool| {
-            if on {
-                [6.0 * share, 6.0 * share, 8.0 * share]
-            } else {
-                [0.0; 3]
-            }
-        };
-        let (l, r) = (load(on[0]), load(on[1]));
         let start = Instant::now();
-        let _ = w.accept_pressure(Side::Left, t, &l);
-        let _ = w.accept_pressure(Side::Right, t, &r);
+        common::feed(&mut w, t);
         w.tick(t);
         times.push(start.elapsed().as_secs_f64());
     }
