@@ -9,7 +9,8 @@
 --gif / --mp4: an animation with a camera following the robot from its right side (x runs
 left to right). MP4 needs imageio's ffmpeg plugin (imageio-ffmpeg); without it the MP4 is
 skipped with a message and the exit status stays 0 if the other outputs were written.
---plots DIR: zmp.png (measured ZMP over the support polygons) and timeseries.png.
+--plots DIR: zmp.png (measured ZMP over the support polygons, Fig. 10/12), timeseries.png and
+trajectories.png (hip, CoM and soles in x, y, z over time and in the sagittal plane, Fig. 8/11).
 
 Uses MUJOCO_GL=egl unless MUJOCO_GL is set; if EGL fails, retries with osmesa.
 Exit status: 0 ok, 2 bad input, 3 no renderer could be created.
@@ -143,7 +144,7 @@ def main(argv=None) -> int:
     ap.add_argument("--frames", type=int, default=6, help="frames in the strip (default 6)")
     ap.add_argument("--gif", help="GIF to write")
     ap.add_argument("--mp4", help="MP4 to write (needs imageio-ffmpeg)")
-    ap.add_argument("--plots", help="directory for zmp.png and timeseries.png")
+    ap.add_argument("--plots", help="directory for zmp.png, timeseries.png and trajectories.png")
     ap.add_argument("--view", choices=["side", "front", "oblique"], default="side")
     ap.add_argument("--distance", type=float, default=0.75, help="camera distance, m")
     ap.add_argument("--width", type=int, default=480)
@@ -173,7 +174,8 @@ def main(argv=None) -> int:
         out.mkdir(parents=True, exist_ok=True)
         plots.zmp_figure(tr, out / "zmp.png")
         plots.timeseries_figure(tr, out / "timeseries.png")
-        written += [str(out / "zmp.png"), str(out / "timeseries.png")]
+        plots.trajectories_figure(tr, out / "trajectories.png")
+        written += [str(out / n) for n in ("zmp.png", "timeseries.png", "trajectories.png")]
     if args.strip or args.gif or args.mp4:
         os.environ.setdefault("MUJOCO_GL", "egl")
         try:

@@ -28,7 +28,7 @@ def test_plots(trace, tmp_path):
     r = subprocess.run([sys.executable, str(HERE / "render.py"), str(trace), "--plots", str(tmp_path)],
                        capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
-    for name in ("zmp.png", "timeseries.png"):
+    for name in ("zmp.png", "timeseries.png", "trajectories.png"):
         img = np.asarray(Image.open(tmp_path / name).convert("L"))
         assert img.shape[0] > 300 and img.std() > 5
 

@@ -1,6 +1,7 @@
 """Matplotlib figures of a recorded run (a trace .npz from run_open_loop.py --trace, or the
 dict of Recorder.arrays()): the measured ZMP over the support polygons (as the paper's Fig. 10
-and 12) and time series of the joints, the feet and the ZMP."""
+and 12), time series of the joints, the feet and the ZMP, and the Cartesian trajectories (Fig. 8
+and 11)."""
 
 from __future__ import annotations
 
@@ -157,6 +158,61 @@ def timeseries_figure(tr, path, joints=None, title=None):
         if np.isfinite(ft):
             a.axvline(ft, color="crimson", lw=1.0)
     axes[0].set_title(title or f"run: {tr['scenario']}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def trajectories_figure(tr, path, title=None):
+    """Cartesian trajectories as simulated (the paper's Fig. 8: x, y, z over time; Fig. 11: the
+    sagittal plane): base_link origin (the hip), the whole-body CoM and both sole frames, with
+    the terrain's side profile under the sagittal paths."""
+    import json
+    t = tr["t"]
+    tracks = [("hip (base_link)", tr["base_pos"], "black", "-"),
+              ("CoM", tr["com"], "tab:green", ":")]
+    tracks += [(f"{s} sole", tr[f"sole_{s}"], FOOT_COLOURS.get(s), "-") for s in _sides(tr)]
+    fig = plt.figure(figsize=(10, 10))
+    grid = fig.add_gridspec(4, 1, height_ratios=[1, 1, 1, 1.3])
+    axes = [fig.add_subplot(grid[i]) for i in range(3)]
+    for a in axes[1:]:
+        a.sharex(axes[0])
+    for k, (ax, label) in enumerate(zip(axes, ("x (m)", "y (m)", "z (m)"))):
+        for name, p, colour, ls in tracks:
+            ax.plot(t, p[:, k], ls, color=colour, lw=1.0, label=name)
+        ax.set_ylabel(label)
+        ax.grid(True, lw=0.3)
+    axes[0].legend(fontsize=8, ncol=4, loc="upper left")
+    axes[2].set_xlabel("sim time (s)")
+    ax = fig.add_subplot(grid[3])
+    for name, p, colour, ls in tracks:
+        ax.plot(p[:, 0], p[:, 2], ls, color=colour, lw=1.0, label=name)
+    try:
+        boxes = json.loads(str(tr["terrain"])) if "terrain" in tr else []
+    except ValueError:
+        boxes = []
+    # the terrain under the walked corridor (boxes off the feet's tracks would only clutter)
+    ys = np.concatenate([tr[f"sole_{s}"][:, 1] for s in _sides(tr)])
+    y_lo, y_hi = np.nanmin(ys) - 0.04, np.nanmax(ys) + 0.04
+    shown = [b for b in boxes if abs(b["pos"][1]) - b["size"][1] / 2 < max(abs(y_lo), abs(y_hi))]
+    for k, b in enumerate(shown):
+        (cx, _, cz), (sx, _, sz) = b["pos"], b["size"]
+        ax.fill_between([cx - sx / 2, cx + sx / 2], cz - sz / 2, cz + sz / 2, color="peru",
+                        alpha=0.3, lw=0, label="terrain under the feet (side view)" if k == 0 else None)
+    xs = np.concatenate([p[:, 0] for _, p, _, _ in tracks])
+    zs = np.concatenate([p[:, 2] for _, p, _, _ in tracks])
+    ax.set_xlim(np.nanmin(xs) - 0.05, np.nanmax(xs) + 0.05)
+    ax.set_ylim(min(0.0, np.nanmin(zs)) - 0.01, np.nanmax(zs) + 0.06)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("z (m)")
+    ax.set_title("sagittal plane", fontsize=10)
+    ax.grid(True, lw=0.3)
+    ax.legend(fontsize=8, ncol=5, loc="upper left")
+    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    if np.isfinite(ft):
+        for a in axes:
+            a.axvline(ft, color="crimson", lw=1.0)
+    axes[0].set_title(title or f"trajectories: {tr['scenario']}")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
