@@ -9,13 +9,12 @@
 #                     .venv/.pta_msgs.stamp)
 #   4. cargo build    cargo build --release --all-targets
 #   5. cargo test     cargo test --release (reuses the release build of stage 4)
-#   6. pytest         the rclpy integration tests: tests/python (+ tests/sim when enabled)
+#   6. pytest         the rclpy integration tests (tests/python) and the simulator (tests/sim)
 # Any failure stops the run with a non-zero exit. pytest must run at least one test, and a
 # skipped (or xfailed) test counts as a failure.
 #
 # Knobs (environment):
-#   PTA_PYTEST_PATHS   space-separated pytest paths, default "tests/python". Add tests/sim here
-#                      (or in DEFAULT_PYTEST_PATHS below) when the simulator tests land.
+#   PTA_PYTEST_PATHS   space-separated pytest paths, default "tests/python tests/sim".
 #   PTA_PYTEST_ARGS    extra pytest arguments, e.g. "-k msgs -x".
 #   PTA_PYTHON         the Python 3.11 interpreter to build the venv from (default python3.11 or
 #                      python3).
