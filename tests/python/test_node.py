@@ -813,7 +813,10 @@ def test_early_touchdown_ends_single_support(ros, walker):
     from geometry_msgs.msg import Twist
     from pta_walker_msgs.msg import WalkState
     from rcl_interfaces.msg import Log
-    walker(*SHORT_GAIT)
+    # sensors.timeout 0.5 s: this test is about touchdowns, not staleness (tested below); a
+    # 100 ms stall of this Python feeder on a busy 2-core machine must not turn the node open
+    # loop mid-swing (seen once in CI).
+    walker(*SHORT_GAIT, "-p", "sensors.timeout:=0.5")
     states = ros.collect(WalkState, f"{FQN}/state", DEEP)
     logs = ros.collect(Log, "/rosout", ROSOUT)
     diags = ros.collect(DiagnosticArray, "/diagnostics", DEEP)
