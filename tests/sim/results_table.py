@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import statistics
 import sys
 
@@ -47,6 +48,33 @@ def row(rep: dict) -> str:
 
 def table(reports: list[dict]) -> str:
     return "\n".join([BEGIN, *HEADER, *(row(r) for r in reports), END])
+
+
+_NUMBER = re.compile(r"-?\d+(?:\.\d+)?")
+
+
+def _cells_match(a: str, b: str) -> bool:
+    """Two table cells are the same text, up to one unit in the last printed digit of each
+    decimal number in them (counts and other integers must be equal)."""
+    na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
+    if _NUMBER.sub("#", a) != _NUMBER.sub("#", b) or len(na) != len(nb):
+        return False
+    for x, y in zip(na, nb):
+        if "." not in x or "." not in y:
+            if x != y:
+                return False
+        elif abs(float(x) - float(y)) > 1.5 * 10.0 ** -len(x.split(".")[1]):
+            return False
+    return True
+
+
+def same_table(a: str, b: str) -> bool:
+    """The tables `a` and `b` (as `table` writes them) agree cell for cell (see _cells_match)."""
+    ra, rb = a.strip().splitlines(), b.strip().splitlines()
+    return len(ra) == len(rb) and all(
+        len(x.split("|")) == len(y.split("|"))
+        and all(_cells_match(p, q) for p, q in zip(x.split("|"), y.split("|")))
+        for x, y in zip(ra, rb))
 
 
 def readme_section(text: str) -> str | None:

@@ -147,6 +147,26 @@ def test_readme_results_table_is_what_the_reports_say():
     want = results_table.table(reps)
     got = results_table.readme_section((ROOT / "README.md").read_text())
     assert got is not None, "README.md has no SIM_RESULTS section"
-    assert got == want, ("README results table differs from the reports; regenerate it with "
-                         "tests/sim/results_table.py target/test-reports/sim/{flat,fast-flat,"
-                         f"paper-exp1,paper-exp2}}.json\n--- README\n{got}\n--- reports\n{want}")
+    # Equal, but for a rounding flip in the last printed digit (another CPU's floating point
+    # can move a figure by a hair; anything more is a real difference).
+    assert results_table.same_table(got, want), (
+        "README results table differs from the reports; regenerate it with "
+        "tests/sim/results_table.py target/test-reports/sim/{flat,fast-flat,paper-exp1,"
+        f"paper-exp2}}.json\n--- README\n{got}\n--- reports\n{want}")
+
+
+def test_results_table_comparison_allows_only_a_last_digit_rounding_flip():
+    rep = {"scenario": "flat", "steps_completed": 20, "fell": False, "fall_time_s": None,
+           "touchdown_velocity_mps": [0.0099, 0.0101], "node_parameters":
+           {"gait.single_support_duration": 2.0},
+           "touchdown_events": [{"foot": "left", "peak_force_n": 3.0},
+                                {"foot": "right", "peak_force_n": 3.5}],
+           "zmp_inside_fraction_single_support": 1.0, "zmp_min_margin_single_support_m": 0.0157}
+    t = results_table.table([rep])
+    assert "| `flat` | 2 s | 20 | no | 1.00 cm/s (1.01) | 3.25 N (3.00 N) | 100.00 % | 15.7 mm |" in t
+    same = results_table.same_table
+    assert same(t, t) and same(t, t.replace("15.7 mm", "15.8 mm"))
+    for changed in (t.replace("15.7 mm", "15.9 mm"), t.replace("| 20 |", "| 19 |"),
+                    t.replace("| no |", "| yes, at 3.0 s |"), t.replace("`flat`", "`fast`"),
+                    t + "\n| extra |"):
+        assert not same(t, changed), changed
