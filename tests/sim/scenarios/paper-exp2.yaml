@@ -11,10 +11,12 @@
 #   b5  x 0.235..0.335, y 0.16..0.24 -> scattered off the path
 # then the left foot steps down to the floor at 0.58 (a late touchdown, 2 cm lower than planned)
 # and the right one at 0.68; four more steps on the floor.
-# Known narrow spot: the step down off b4. With b4 1.5 cm further forward (right sole fully on
-# it) the stance sole tips over b4's front edge as the left foot reaches down, the left foot does
-# not find ground within contact.late_descent_max and the walker stops there (no fall); 1 cm
-# further back and the step-down lands at ~0.1 m/s with 1.7x the weight.
+# Known narrow spot: the step down off b4 (sweep of b2-b4 positions, b1 fixed). With b4 0.5 cm
+# or more further forward (e.g. the right sole fully on it) the stance sole tips over b4's front
+# edge as the left foot reaches down, the left foot finds no ground within
+# contact.late_descent_max and the walker stops there (no fall); with b2-b4 0.5 cm further back
+# the step down lands at ~0.1 m/s with 1.7x the weight; 1.5 cm back or 2.5 cm forward and the
+# robot falls.
 # Footholds with much less of the sole on a block are not in this layout: with half the sole over
 # an edge the foot tips about it as the weight comes on (a 45 % foothold made the robot fall in
 # closed loop). The walker cannot see the terrain before it touches it, and three sensors per sole
