@@ -223,6 +223,13 @@ fn urdf_masses_match_table_1() {
     assert!((total - 2.055).abs() / 2.055 < 0.01, "total mass {total}");
     let (model, _) = model_and_params();
     assert!((model.total_mass - total).abs() < 1e-12);
+    let find_link = |name: &str| {
+        urdf.robot
+            .links
+            .iter()
+            .find(|l| l.name == name)
+            .expect(name)
+    };
     for (link, m) in [
         ("base_link", 0.455),
         ("l_thigh", 0.3),
@@ -232,22 +239,12 @@ fn urdf_masses_match_table_1() {
         ("l_foot", 0.2),
         ("r_foot", 0.2),
     ] {
-        let l = urdf
-            .robot
-            .links
-            .iter()
-            .find(|l| l.name == link)
-            .expect(link);
+        let l = find_link(link);
         assert_eq!(l.inertial.mass.value, m, "{link}");
     }
     // Each Table 1 mass at its link's midpoint: thigh and shank centres halfway along 0.11 m.
     for link in ["l_thigh", "l_shank", "r_thigh", "r_shank"] {
-        let l = urdf
-            .robot
-            .links
-            .iter()
-            .find(|l| l.name == link)
-            .expect(link);
+        let l = find_link(link);
         assert_eq!(l.inertial.origin.xyz[2], -0.055, "{link}");
     }
     let leg = model.leg(pta_walker::Side::Left);

@@ -82,17 +82,24 @@ fn walking(p: &mut Params, steps: u32) {
 
 /// Runs to `t_end`, with or without sensors; returns every event with its time.
 fn run(w: &mut Walker, sim: Option<&Sim>, t0: f64, t_end: f64) -> Vec<(f64, Event)> {
+    run_lowest(w, sim, t0, t_end).0
+}
+
+/// `run`, also returning the lowest foot target of the run.
+fn run_lowest(w: &mut Walker, sim: Option<&Sim>, t0: f64, t_end: f64) -> (Vec<(f64, Event)>, f64) {
     let mut events = Vec::new();
+    let mut lowest = f64::INFINITY;
     let mut t = t0;
     while t < t_end {
         if let Some(s) = sim {
             s.feed(w, t);
         }
-        w.tick(t);
+        let feet = w.tick(t).targets.feet;
+        lowest = lowest.min(feet[0].p.z()).min(feet[1].p.z());
         events.extend(w.events().iter().map(|e| (t, *e)));
         t += DT;
     }
-    events
+    (events, lowest)
 }
 
 fn touchdowns(ev: &[(f64, Event)], kind: Touchdown) -> usize {
@@ -327,14 +334,7 @@ fn early_touchdown_ends_the_swing_on_higher_ground() {
         ground: raised_under_second_step,
         cop_dx: 0.0,
     };
-    let mut t = 0.0;
-    let mut events = Vec::new();
-    while t < 20.0 {
-        sim.feed(&mut w, t);
-        w.tick(t);
-        events.extend(w.events().iter().map(|e| (t, *e)));
-        t += DT;
-    }
+    let events = run(&mut w, Some(&sim), 0.0, 20.0);
     assert!(touchdowns(&events, Touchdown::Early) >= 1, "{events:?}");
     // The foot stopped on the 1 cm rise: the walk ends standing on it.
     assert_eq!(w.status().phase, PhaseKind::Stand);
@@ -370,18 +370,7 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
         ground: lowered_under_second_step,
         cop_dx: 0.0,
     };
-    let mut events = Vec::new();
-    let mut lowest: f64 = 0.0;
-    let mut t = 0.0;
-    while t < 25.0 {
-        sim.feed(&mut w, t);
-        let s = w.tick(t);
-        lowest = lowest
-            .min(s.targets.feet[0].p.z())
-            .min(s.targets.feet[1].p.z());
-        events.extend(w.events().iter().map(|e| (t, *e)));
-        t += DT;
-    }
+    let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert!(
         touchdowns(&events, Touchdown::LateSearch) >= 1,
         "{events:?}"
@@ -410,18 +399,7 @@ fn descent_into_nothing_is_bounded() {
         ground: cliff,
         cop_dx: 0.0,
     };
-    let mut events = Vec::new();
-    let mut lowest: f64 = 0.0;
-    let mut t = 0.0;
-    while t < 25.0 {
-        sim.feed(&mut w, t);
-        let s = w.tick(t);
-        lowest = lowest
-            .min(s.targets.feet[0].p.z())
-            .min(s.targets.feet[1].p.z());
-        events.extend(w.events().iter().map(|e| (t, *e)));
-        t += DT;
-    }
+    let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert_eq!(touchdowns(&events, Touchdown::NoContact), 1, "{events:?}");
     assert!(
         (lowest + max).abs() < 1e-9,

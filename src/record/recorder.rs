@@ -99,35 +99,12 @@ impl RecordSender {
         publish_time_ns: u64,
         data: Vec<u8>,
     ) -> bool {
-        if self.shared.stopped.load(Ordering::Relaxed) {
-            self.shared
-                .dropped_after_error
-                .fetch_add(1, Ordering::Relaxed);
-            return false;
-        }
-        match self.tx.try_send(Cmd::Msg {
+        self.send(Cmd::Msg {
             topic,
             log_time_ns,
             publish_time_ns,
             data,
-        }) {
-            Ok(()) => {
-                self.shared.accepted.fetch_add(1, Ordering::Relaxed);
-                true
-            }
-            Err(TrySendError::Full(_)) => {
-                self.shared
-                    .dropped_queue_full
-                    .fetch_add(1, Ordering::Relaxed);
-                false
-            }
-            Err(TrySendError::Disconnected(_)) => {
-                self.shared
-                    .dropped_after_error
-                    .fetch_add(1, Ordering::Relaxed);
-                false
-            }
-        }
+        })
     }
 
     /// Queues an MCAP Metadata record (see [`BagWriter::write_metadata`]); never blocks.
@@ -137,16 +114,21 @@ impl RecordSender {
         name: &str,
         map: std::collections::BTreeMap<String, String>,
     ) -> bool {
+        self.send(Cmd::Metadata {
+            name: name.to_string(),
+            map,
+        })
+    }
+
+    /// Queues a command without blocking; a full queue or a stopped writer drops it, counted.
+    fn send(&self, cmd: Cmd) -> bool {
         if self.shared.stopped.load(Ordering::Relaxed) {
             self.shared
                 .dropped_after_error
                 .fetch_add(1, Ordering::Relaxed);
             return false;
         }
-        match self.tx.try_send(Cmd::Metadata {
-            name: name.to_string(),
-            map,
-        }) {
+        match self.tx.try_send(cmd) {
             Ok(()) => {
                 self.shared.accepted.fetch_add(1, Ordering::Relaxed);
                 true

@@ -560,13 +560,22 @@ impl RosNode {
         Ok(())
     }
 
-    fn topic_name(&self, name: &str) -> Result<(String, Name), NodeError> {
+    /// The DDS topic of `name` (remaps applied) for messages `M`, and its resolved name.
+    fn topic<M: RosMessage>(
+        &mut self,
+        name: &str,
+        qos: &ros2_client::QosProfile,
+    ) -> Result<(String, rustdds::Topic), NodeError> {
         let fq = self
             .args
             .resolve_topic(&self.identity, name)
             .map_err(err("bad topic name"))?;
         let n = Name::parse(&fq).map_err(|e| NodeError(format!("topic '{fq}': {e}")))?;
-        Ok((fq, n))
+        let topic = self
+            .node
+            .create_topic(&n, M::message_type_name(), qos)
+            .map_err(err(&format!("topic {fq}")))?;
+        Ok((fq, topic))
     }
 
     /// A publisher on `name` (relative, `~/...` or absolute; remaps applied).
@@ -575,11 +584,7 @@ impl RosNode {
         name: &str,
         qos: ros2_client::QosProfile,
     ) -> Result<TopicPublisher<M>, NodeError> {
-        let (fq, n) = self.topic_name(name)?;
-        let topic = self
-            .node
-            .create_topic(&n, M::message_type_name(), &qos)
-            .map_err(err(&format!("topic {fq}")))?;
+        let (fq, topic) = self.topic::<M>(name, &qos)?;
         let inner = self
             .node
             .create_publisher(&topic, Some(qos))
@@ -598,11 +603,7 @@ impl RosNode {
         name: &str,
         qos: ros2_client::QosProfile,
     ) -> Result<TopicSubscription<M>, NodeError> {
-        let (fq, n) = self.topic_name(name)?;
-        let topic = self
-            .node
-            .create_topic(&n, M::message_type_name(), &qos)
-            .map_err(err(&format!("topic {fq}")))?;
+        let (fq, topic) = self.topic::<M>(name, &qos)?;
         let inner = self
             .node
             .create_subscription(&topic, Some(qos))
