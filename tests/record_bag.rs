@@ -486,7 +486,7 @@ fn recover_a_killed_recording() {
     std::fs::remove_dir_all(&base).unwrap();
 }
 
-/// A full disk: a 64 KiB tmpfs (needs root and mount; skipped, with a note, elsewhere).
+/// A full disk: a 64 KiB tmpfs (needs root and mount, as CI has: fails without them).
 #[test]
 fn full_disk_is_an_error_not_a_panic() {
     struct Mount(PathBuf);
@@ -497,35 +497,39 @@ fn full_disk_is_an_error_not_a_panic() {
         }
     }
     let mnt = tmp_dir("fulldisk");
-    let ok = std::process::Command::new("mount")
+    let mounted = std::process::Command::new("mount")
         .args(["-t", "tmpfs", "-o", "size=64k", "tmpfs"])
         .arg(&mnt)
-        .stderr(std::process::Stdio::null())
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    if !ok {
-        eprintln!("skipping full_disk_is_an_error_not_a_panic: cannot mount a tmpfs here");
-        let _ = std::fs::remove_dir_all(&mnt);
-        return;
-    }
+        .output();
     let _guard = Mount(mnt.clone());
-    let mut w = BagWriter::create(
-        mnt.join("b"),
-        BagOptions {
-            compression: Compression::None,
-            chunk_size: 4096,
-            ..BagOptions::default()
-        },
-    )
-    .unwrap();
-    let id = w
-        .add_topic(TopicSpec::new(
-            "/p",
-            "geometry_msgs/msg/Point",
-            QosProfile::reliable(10),
-        ))
+    match mounted {
+        Ok(out) if out.status.success() => {}
+        Ok(out) => panic!(
+            "cannot mount a tmpfs (the test needs root, as CI has): {}",
+            String::from_utf8_lossy(&out.stderr)
+        ),
+        Err(e) => panic!("cannot run mount (the test needs root and mount): {e}"),
+    }
+    let writer = |name: &str| {
+        let mut w = BagWriter::create(
+            mnt.join(name),
+            BagOptions {
+                compression: Compression::None,
+                chunk_size: 4096,
+                ..BagOptions::default()
+            },
+        )
         .unwrap();
+        let id = w
+            .add_topic(TopicSpec::new(
+                "/p",
+                "geometry_msgs/msg/Point",
+                QosProfile::reliable(10),
+            ))
+            .unwrap();
+        (w, id)
+    };
+    let (mut w, id) = writer("b");
     let data = vec![7u8; 1000];
     let mut err = None;
     for i in 0..1000u64 {
@@ -548,22 +552,7 @@ fn full_disk_is_an_error_not_a_panic() {
 
     // The same through a Recorder: the error and the drops show in its counters.
     std::fs::remove_dir_all(mnt.join("b")).unwrap();
-    let mut w = BagWriter::create(
-        mnt.join("r"),
-        BagOptions {
-            compression: Compression::None,
-            chunk_size: 4096,
-            ..BagOptions::default()
-        },
-    )
-    .unwrap();
-    let id = w
-        .add_topic(TopicSpec::new(
-            "/p",
-            "geometry_msgs/msg/Point",
-            QosProfile::reliable(10),
-        ))
-        .unwrap();
+    let (w, id) = writer("r");
     let rec = Recorder::spawn(w, 2000).unwrap();
     for i in 0..1000u64 {
         rec.record(id, i, i, data.clone());
