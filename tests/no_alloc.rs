@@ -42,6 +42,15 @@ fn allocations_in(f: impl FnOnce()) -> u64 {
 }
 
 #[test]
+fn the_counter_sees_allocations() {
+    let n = allocations_in(|| {
+        let v: Vec<u64> = std::hint::black_box(Vec::with_capacity(8));
+        drop(std::hint::black_box(v));
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
 fn tick_core_allocates_nothing() {
     let (model, p) = common::setup();
     let (ds, ss) = common::steady_step(&model, &p);
