@@ -18,6 +18,10 @@ import json
 import re
 import statistics
 import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from ptasim import nodeparams  # noqa: E402
 
 BEGIN = "<!-- SIM_RESULTS_BEGIN (tests/sim/results_table.py) -->"
 END = "<!-- SIM_RESULTS_END -->"
@@ -35,7 +39,8 @@ def row(rep: dict) -> str:
     ev = rep["touchdown_events"]
     peaks = [e["peak_force_n"] for e in ev if e["peak_force_n"] is not None]
     left = [e["peak_force_n"] for e in ev if e["foot"] == "left" and e["peak_force_n"] is not None]
-    ts = rep["node_parameters"].get("gait.single_support_duration")
+    # node_parameters holds the scenario's overrides only; the rest are the node's defaults
+    ts = nodeparams.effective(rep["node_parameters"])["gait.single_support_duration"]
     fell = f"yes, at {rep['fall_time_s']:.1f} s" if rep["fell"] else "no"
     vel = f"{statistics.median(v) * 100:.2f} cm/s ({max(v) * 100:.2f})" if v else "-"
     force = (f"{statistics.mean(peaks):.2f} N ({statistics.mean(left):.2f} N)"
@@ -97,9 +102,6 @@ def main(argv=None) -> int:
         except (OSError, ValueError) as exc:
             print(f"results_table.py: cannot read report {p}: {exc}", file=sys.stderr)
             return 2
-    # node_parameters holds only the scenario's overrides; the node's default Ts is 2 s
-    for r in reps:
-        r.setdefault("node_parameters", {}).setdefault("gait.single_support_duration", 2.0)
     print(table(reps))
     return 0
 

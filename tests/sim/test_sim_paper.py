@@ -8,7 +8,6 @@ the simulated contacts and sensors (ptasim/report.py defines each figure). Each 
 once per session (~20-30 s of wall time each on 2 cores)."""
 
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -17,6 +16,7 @@ from pathlib import Path
 import pytest
 
 import results_table
+from ptasim import plan
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -28,9 +28,8 @@ BLOCK_HEIGHT = 0.02  # paper-exp2's blocks
 
 
 def binary() -> Path:
-    b = Path(os.environ.get("PTA_WALKER_BIN") or ROOT / "target" / "release" / "pta_walker")
-    assert b.is_file(), f"{b} missing: build it with cargo build --release (tests/run_all.sh does)"
-    return b
+    """The release binary (PTA_WALKER_BIN or target/release); missing is an error naming it."""
+    return plan.check_executable(plan.default_binary())
 
 
 _cache: dict[str, dict] = {}
@@ -142,8 +141,6 @@ def test_fast_flat_gait_ts_1s_without_a_fall():
 @pytest.mark.timeout(1200)
 def test_readme_results_table_is_what_the_reports_say():
     reps = [report(n) for n in TABLE_ORDER]
-    for r in reps:
-        r.setdefault("node_parameters", {}).setdefault("gait.single_support_duration", 2.0)
     want = results_table.table(reps)
     got = results_table.readme_section((ROOT / "README.md").read_text())
     assert got is not None, "README.md has no SIM_RESULTS section"
@@ -157,8 +154,7 @@ def test_readme_results_table_is_what_the_reports_say():
 
 def test_results_table_comparison_allows_only_a_last_digit_rounding_flip():
     rep = {"scenario": "flat", "steps_completed": 20, "fell": False, "fall_time_s": None,
-           "touchdown_velocity_mps": [0.0099, 0.0101], "node_parameters":
-           {"gait.single_support_duration": 2.0},
+           "touchdown_velocity_mps": [0.0099, 0.0101], "node_parameters": {},
            "touchdown_events": [{"foot": "left", "peak_force_n": 3.0},
                                 {"foot": "right", "peak_force_n": 3.5}],
            "zmp_inside_fraction_single_support": 1.0, "zmp_min_margin_single_support_m": 0.0157}

@@ -26,7 +26,7 @@ def footprints(tr, min_gap_s=0.1):
     loaded = tr["loaded_sensor_t"]
     rects = tr["sole_rects"]
     st = tr["sensor_t"]
-    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    ft = _fall_time(tr)
     if np.isfinite(ft):
         keep = st <= ft
         loaded, rects, st = loaded[keep], rects[keep], st[keep]
@@ -51,14 +51,22 @@ def footprints(tr, min_gap_s=0.1):
     return out
 
 
-def _terrain_outlines(ax, tr):
-    """Terrain boxes (top view), clipped to the walked area so a long raised floor stays readable."""
+def _terrain_boxes(tr) -> list[dict]:
+    """The scenario's terrain boxes stored in the trace (none if absent or unreadable)."""
     import json
     try:
-        boxes = json.loads(str(tr["terrain"])) if "terrain" in tr else []
+        return json.loads(str(tr["terrain"])) if "terrain" in tr else []
     except ValueError:
-        boxes = []
-    for k, b in enumerate(boxes):
+        return []
+
+
+def _fall_time(tr) -> float:
+    return float(tr["fall_time"]) if "fall_time" in tr else np.nan
+
+
+def _terrain_outlines(ax, tr):
+    """Terrain boxes (top view), clipped to the walked area so a long raised floor stays readable."""
+    for k, b in enumerate(_terrain_boxes(tr)):
         cx, cy, cz = b["pos"]
         sx, sy, sz = b["size"]
         yaw = b.get("yaw_rad", 0.0)
@@ -78,7 +86,7 @@ def zmp_figure(tr, path, title=None):
         ax.add_patch(Polygon(rect, closed=True, fill=False, lw=1.0, color=FOOT_COLOURS.get(s, "grey")))
     z = tr["zmp"].copy()
     m = tr["zmp_margin"].copy()
-    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    ft = _fall_time(tr)
     if np.isfinite(ft):                      # as in the report: up to the fall
         after = tr["sensor_t"] > ft
         z[after] = np.nan
@@ -152,7 +160,7 @@ def timeseries_figure(tr, path, joints=None, title=None):
     ax.set_ylabel("m")
     ax.set_xlabel("sim time (s)")
     ax.legend(fontsize=8, ncol=5)
-    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    ft = _fall_time(tr)
     for a in axes:
         a.grid(True, lw=0.3)
         if np.isfinite(ft):
@@ -167,7 +175,6 @@ def trajectories_figure(tr, path, title=None):
     """Cartesian trajectories as simulated (the paper's Fig. 8: x, y, z over time; Fig. 11: the
     sagittal plane): base_link origin (the hip), the whole-body CoM and both sole frames, with
     the terrain's side profile under the sagittal paths."""
-    import json
     t = tr["t"]
     tracks = [("hip (base_link)", tr["base_pos"], "black", "-"),
               ("CoM", tr["com"], "tab:green", ":")]
@@ -187,14 +194,12 @@ def trajectories_figure(tr, path, title=None):
     ax = fig.add_subplot(grid[3])
     for name, p, colour, ls in tracks:
         ax.plot(p[:, 0], p[:, 2], ls, color=colour, lw=1.0, label=name)
-    try:
-        boxes = json.loads(str(tr["terrain"])) if "terrain" in tr else []
-    except ValueError:
-        boxes = []
-    # the terrain under the walked corridor (boxes off the feet's tracks would only clutter)
+    # the terrain under the soles' paths (half a sole width either side); boxes beside them
+    # would only clutter the side view
     ys = np.concatenate([tr[f"sole_{s}"][:, 1] for s in _sides(tr)])
     y_lo, y_hi = np.nanmin(ys) - 0.04, np.nanmax(ys) + 0.04
-    shown = [b for b in boxes if abs(b["pos"][1]) - b["size"][1] / 2 < max(abs(y_lo), abs(y_hi))]
+    shown = [b for b in _terrain_boxes(tr)
+             if b["pos"][1] - b["size"][1] / 2 < y_hi and b["pos"][1] + b["size"][1] / 2 > y_lo]
     for k, b in enumerate(shown):
         (cx, _, cz), (sx, _, sz) = b["pos"], b["size"]
         ax.fill_between([cx - sx / 2, cx + sx / 2], cz - sz / 2, cz + sz / 2, color="peru",
@@ -208,7 +213,7 @@ def trajectories_figure(tr, path, title=None):
     ax.set_title("sagittal plane", fontsize=10)
     ax.grid(True, lw=0.3)
     ax.legend(fontsize=8, ncol=5, loc="upper left")
-    ft = float(tr["fall_time"]) if "fall_time" in tr else np.nan
+    ft = _fall_time(tr)
     if np.isfinite(ft):
         for a in axes:
             a.axvline(ft, color="crimson", lw=1.0)
