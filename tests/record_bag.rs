@@ -10,7 +10,7 @@ use common::cdr::Cdr;
 use mcap::records::Record;
 use pta_walker::record::{
     offered_qos_profiles_yaml, recover, BagOptions, BagWriter, Compression, QosProfile,
-    RecordError, Recorder, TopicSpec, TypeRegistry,
+    RecordError, Recorder, TopicId, TopicSpec, TypeRegistry,
 };
 
 fn tmp_dir(name: &str) -> PathBuf {
@@ -84,6 +84,19 @@ fn specs() -> Vec<TopicSpec> {
             QosProfile::best_effort(1),
         ),
     ]
+}
+
+/// A writer at `dir` with one topic `/p` of geometry_msgs/Point (reliable, depth 10).
+fn point_writer(dir: &Path, options: BagOptions) -> (BagWriter, TopicId) {
+    let mut w = BagWriter::create(dir, options).unwrap();
+    let id = w
+        .add_topic(TopicSpec::new(
+            "/p",
+            "geometry_msgs/msg/Point",
+            QosProfile::reliable(10),
+        ))
+        .unwrap();
+    (w, id)
 }
 
 fn write_bag(dir: &Path, options: BagOptions) -> pta_walker::record::BagSummary {
@@ -295,14 +308,7 @@ fn stream_unfinished(buf: &[u8]) -> Vec<(String, Vec<u8>)> {
 fn flush_is_time_based_with_an_injected_clock() {
     let base = tmp_dir("flush_clock");
     let dir = base.join("b");
-    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
-    let id = w
-        .add_topic(TopicSpec::new(
-            "/p",
-            "geometry_msgs/msg/Point",
-            QosProfile::reliable(10),
-        ))
-        .unwrap();
+    let (mut w, id) = point_writer(&dir, BagOptions::default());
     let data = Cdr::new().point(1.0, 2.0, 3.0).finish();
     w.write(id, 10, 10, &data).unwrap();
     let path = w.mcap_path().to_path_buf();
@@ -330,14 +336,7 @@ fn flush_is_time_based_with_an_injected_clock() {
 fn recorder_flushes_within_a_second_of_wall_time_without_finish() {
     let base = tmp_dir("flush_wall");
     let dir = base.join("b");
-    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
-    let id = w
-        .add_topic(TopicSpec::new(
-            "/p",
-            "geometry_msgs/msg/Point",
-            QosProfile::reliable(10),
-        ))
-        .unwrap();
+    let (w, id) = point_writer(&dir, BagOptions::default());
     let path = w.mcap_path().to_path_buf();
     let rec = Recorder::spawn(w, 16).unwrap();
     let data = Cdr::new().point(4.0, 5.0, 6.0).finish();
@@ -363,14 +362,7 @@ fn recorder_flushes_within_a_second_of_wall_time_without_finish() {
 fn recorder_drops_and_counts_instead_of_blocking() {
     let base = tmp_dir("drops");
     let dir = base.join("b");
-    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
-    let id = w
-        .add_topic(TopicSpec::new(
-            "/p",
-            "geometry_msgs/msg/Point",
-            QosProfile::reliable(10),
-        ))
-        .unwrap();
+    let (w, id) = point_writer(&dir, BagOptions::default());
     let rec = Recorder::spawn(w, 4).unwrap();
     let data = Cdr::new().point(0.0, 0.0, 0.0).finish();
     let n = 20_000u64;
@@ -511,23 +503,12 @@ fn full_disk_is_an_error_not_a_panic() {
         Err(e) => panic!("cannot run mount (the test needs root and mount): {e}"),
     }
     let writer = |name: &str| {
-        let mut w = BagWriter::create(
-            mnt.join(name),
-            BagOptions {
-                compression: Compression::None,
-                chunk_size: 4096,
-                ..BagOptions::default()
-            },
-        )
-        .unwrap();
-        let id = w
-            .add_topic(TopicSpec::new(
-                "/p",
-                "geometry_msgs/msg/Point",
-                QosProfile::reliable(10),
-            ))
-            .unwrap();
-        (w, id)
+        let options = BagOptions {
+            compression: Compression::None,
+            chunk_size: 4096,
+            ..BagOptions::default()
+        };
+        point_writer(&mnt.join(name), options)
     };
     let (mut w, id) = writer("b");
     let data = vec![7u8; 1000];
@@ -577,13 +558,7 @@ fn full_disk_is_an_error_not_a_panic() {
 fn empty_bag_is_valid() {
     let base = tmp_dir("empty");
     let dir = base.join("e");
-    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
-    w.add_topic(TopicSpec::new(
-        "/p",
-        "geometry_msgs/msg/Point",
-        QosProfile::reliable(10),
-    ))
-    .unwrap();
+    let (w, _) = point_writer(&dir, BagOptions::default());
     let s = w.finish().unwrap();
     assert_eq!(s.info.message_count, 0);
     let buf = std::fs::read(dir.join("e_0.mcap")).unwrap();
