@@ -717,6 +717,10 @@ pub fn value_to_yaml(v: &ParamValue) -> String {
                 '"' => out.push_str("\\\""),
                 '\\' => out.push_str("\\\\"),
                 '\n' => out.push_str("\\n"),
+                '\r' => out.push_str("\\r"),
+                '\t' => out.push_str("\\t"),
+                // other control characters: YAML folds or refuses them raw
+                c if c.is_control() => out.push_str(&format!("\\u{:04x}", c as u32)),
                 c => out.push(c),
             }
         }
@@ -872,7 +876,7 @@ mod tests {
             .expect("set");
         p.set(
             "robot.urdf_path",
-            &ParamValue::String("/a \"quoted\" path\\x".into()),
+            &ParamValue::String("/a \"quoted\" path\\x\r\t\u{1}end".into()),
         )
         .expect("set");
         p.set("command.steps", &ParamValue::Integer(7))
