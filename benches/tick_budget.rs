@@ -7,16 +7,17 @@
 
 mod common;
 
-use pta_walker::{ParamValue, Params, RobotModel, Walker};
+use pta_core::Value;
+use pta_core::Walker;
 use std::sync::Arc;
 use std::time::Instant;
 
 fn run(rate: f64, seconds: f64) -> Vec<f64> {
-    let mut p = Params::bundled().expect("params");
-    p.set("control.rate_hz", &ParamValue::Double(rate))
+    let mut p = pta_walker::bridge::params::bundled().expect("params");
+    p.set("control.rate_hz", &Value::Double(rate))
         .expect("rate");
     p.command.walk_on_start = true;
-    let model = Arc::new(RobotModel::from_params(&p).expect("model"));
+    let model = Arc::new(pta_walker::bridge::load_model(&p).expect("model"));
     let mut w = Walker::new(model, p, 0.0).expect("walker");
     let dt = 1.0 / rate;
     let n = (seconds * rate) as usize;

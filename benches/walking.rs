@@ -6,7 +6,7 @@ mod common;
 
 use common::{feed, setup, steady_step, tick_core};
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
-use pta_walker::robot::Kinematics;
+use pta_core::Kinematics;
 use pta_walker::Walker;
 use std::hint::black_box;
 

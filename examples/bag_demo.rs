@@ -13,9 +13,7 @@
 use std::time::Duration;
 
 use byteorder::LittleEndian;
-use pta_walker::record::{
-    recover, BagOptions, BagWriter, QosProfile, RecordError, Recorder, TopicId, TopicSpec,
-};
+use rosbag2_mcap::{recover, BagWriter, QosProfile, RecordError, Recorder, TopicId, TopicSpec};
 use serde::Serialize;
 
 #[derive(Serialize, Clone)]
@@ -289,7 +287,7 @@ fn qos_for(topic: &str) -> QosProfile {
 }
 
 fn open(dir: &str, msgs: &[Out]) -> Result<(BagWriter, Vec<TopicId>), RecordError> {
-    let mut w = BagWriter::create(dir, BagOptions::default())?;
+    let mut w = BagWriter::create(dir, pta_walker::msgs::bag_options())?;
     let mut ids = Vec::new();
     for m in msgs {
         let id = match w.topic_id(m.topic) {

@@ -8,7 +8,7 @@
 //! The values exercise alignment: strings of odd lengths before 8-byte fields, empty and
 //! non-empty sequences, negative numbers, bools before doubles.
 
-use pta_walker::ros::msgs::*;
+use pta_walker::msgs::*;
 use serde::Serialize;
 
 fn header(sec: i32, nanosec: u32, frame: &str) -> Header {

@@ -1,10 +1,8 @@
 //! Prints, as JSON, every type the crate knows with its RIHS01 hash and the `ros2msg` schema
 //! text a bag stores for it. Used by tests/python/test_type_hash.py.
 
-use pta_walker::record::TypeRegistry;
-
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let reg = TypeRegistry::builtin();
+    let reg = pta_walker::msgs::type_registry();
     let mut out = serde_json::Map::new();
     for ty in reg.type_names() {
         let mut entry = serde_json::Map::new();

@@ -6,7 +6,6 @@
 
 use clap::{Parser, Subcommand};
 use pta_walker::offline;
-use pta_walker::{Params, RobotModel};
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -82,7 +81,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let (ros, rest) = match pta_walker::ros_args::parse_args(std::env::args()) {
+    let (ros, rest) = match ros_args::parse_args(std::env::args()) {
         Ok(v) => v,
         Err(e) => {
             eprintln!("pta_walker: bad --ros-args: {e}");
@@ -110,7 +109,7 @@ fn main() -> ExitCode {
             json,
             max_listed,
         }) => replay(&bag, verbose, json, max_listed),
-        Some(Command::Recover { bag }) => match pta_walker::record::recover(&bag) {
+        Some(Command::Recover { bag }) => match rosbag2_mcap::recover(&bag) {
             Ok(r) if r.was_complete => {
                 println!(
                     "{} was complete: nothing to do",
@@ -188,7 +187,7 @@ fn replay(bag: &std::path::Path, verbose: bool, json: bool, max_listed: usize) -
     }
 }
 
-fn run_node(ros: pta_walker::ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
+fn run_node(ros: ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
     use pta_walker::ros::{runtime::Shutdown, walker_node};
     let stop = match Shutdown::install() {
         Ok(s) => s,
@@ -214,13 +213,13 @@ fn plan(
     out: &PathBuf,
 ) -> Result<(), String> {
     let mut params = match &params_file {
-        Some(f) => Params::load_file(f).map_err(|e| e.to_string())?,
-        None => Params::bundled().map_err(|e| e.to_string())?,
+        Some(f) => pta_walker::bridge::params::load_file(f).map_err(|e| e.to_string())?,
+        None => pta_walker::bridge::params::bundled().map_err(|e| e.to_string())?,
     };
     if let Some(u) = &urdf {
         params.robot.urdf_path = u.display().to_string();
     }
-    let model = Arc::new(RobotModel::from_params(&params).map_err(|e| e.to_string())?);
+    let model = Arc::new(pta_walker::bridge::load_model(&params).map_err(|e| e.to_string())?);
     let (rows, summary) = offline::plan_walk(model.clone(), params, steps, rate)
         .map_err(|e| format!("parameter {e}"))?;
     let file = std::fs::File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;

@@ -1,12 +1,12 @@
 //! An open-loop walk planned and sampled tick by tick, as the node would run it without
 //! sensors: the `plan` command. Pure: the caller writes the rows wherever it likes.
 
-use crate::frames::Support;
-use crate::gait::planner::StepCommand;
-use crate::gait::trajectory::PhaseKind;
-use crate::params::{ParamError, ParamValue, Params};
-use crate::robot::{RobotModel, DRIVEN_JOINTS};
-use crate::walker::Walker;
+use pta_core::PhaseKind;
+use pta_core::StepCommand;
+use pta_core::Support;
+use pta_core::Walker;
+use pta_core::{ConfigError, Params, Value};
+use pta_core::{RobotModel, DRIVEN_JOINTS};
 use serde::Serialize;
 use std::sync::Arc;
 
@@ -66,8 +66,8 @@ pub fn plan_walk(
     mut params: Params,
     steps: u32,
     rate_hz: f64,
-) -> Result<(Vec<PlanRow>, PlanSummary), ParamError> {
-    params.set("control.rate_hz", &ParamValue::Double(rate_hz))?;
+) -> Result<(Vec<PlanRow>, PlanSummary), ConfigError> {
+    params.set("control.rate_hz", &Value::Double(rate_hz))?;
     params.command.walk_on_start = false;
     let cmd = StepCommand {
         length: params.gait.step_length,
@@ -158,7 +158,7 @@ pub fn plan_walk(
     Ok((rows, summary))
 }
 
-fn step_summary(r: &crate::walker::optimize::StepReport) -> StepSummary {
+fn step_summary(r: &pta_core::StepReport) -> StepSummary {
     StepSummary {
         step: r.step,
         stance: r.stance.name(),

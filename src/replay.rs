@@ -25,19 +25,16 @@ use std::sync::Arc;
 
 use serde::Serialize;
 
-use crate::params::{Params, DESCRIPTORS};
-use crate::record::{BagRecord, BagStream, RecordError, StreamEnd, RECOVERED_METADATA};
-use crate::robot::RobotModel;
-use crate::ros::msgs::{
+use crate::bridge::param_table::ParamSet;
+use crate::bridge::{CollectLog, Controller, Inputs, Latest, Outputs, TickInfo, WalkerController};
+use crate::msgs::{
     from_wire_bytes, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
 };
-use crate::ros::params::ParamSet;
-use crate::ros::runtime::{
-    Controller, Inputs, Latest, Outputs, TickInfo, RECORD_METADATA, RECORD_PARAM_CHANGE,
-    RECORD_TOPIC_PREFIX,
-};
-use crate::ros::walker_node::{CollectLog, WalkerController};
-use crate::ros_args::{parse_params_yaml, parse_yaml_value, ParamValue};
+use crate::ros::runtime::{RECORD_METADATA, RECORD_PARAM_CHANGE, RECORD_TOPIC_PREFIX};
+use pta_core::RobotModel;
+use pta_core::{Params, DESCRIPTORS};
+use ros_args::{parse_params_yaml, parse_yaml_value, ParamValue};
+use rosbag2_mcap::{BagRecord, BagStream, RecordError, StreamEnd, RECOVERED_METADATA};
 
 /// Why a bag cannot be replayed (as opposed to replaying with mismatches).
 #[derive(Debug, thiserror::Error)]
@@ -131,9 +128,9 @@ impl RecordedSetup {
                 "recorded parameters have no section for {node}"
             )));
         }
-        let mut params = Params::bundled().map_err(|e| err(format!("bundled parameters: {e}")))?;
-        params
-            .apply_all(&entries, &origin)
+        let mut params = crate::bridge::params::bundled()
+            .map_err(|e| err(format!("bundled parameters: {e}")))?;
+        crate::bridge::params::apply_all(&mut params, &entries, &origin)
             .map_err(|e| err(format!("recorded parameters: {e}")))?;
         let urdf_source = map.get("urdf_source").cloned().unwrap_or_default();
         let model = match map.get("urdf") {
@@ -142,7 +139,7 @@ impl RecordedSetup {
                 RobotModel::from_urdf_str(text, &name, &params)
             }
             // Recorded without the URDF text (it could not be read then): try the file.
-            None => RobotModel::from_params(&params),
+            None => crate::bridge::load_model(&params),
         }
         .map_err(|e| err(format!("robot model: {e}")))?;
         Ok(RecordedSetup {
@@ -159,7 +156,12 @@ impl RecordedSetup {
     fn param_values(&self) -> BTreeMap<String, ParamValue> {
         DESCRIPTORS
             .iter()
-            .filter_map(|d| Some((d.name.to_string(), self.params.get(d.name)?)))
+            .filter_map(|d| {
+                Some((
+                    d.name.to_string(),
+                    crate::bridge::params::get(&self.params, d.name)?,
+                ))
+            })
             .collect()
     }
 }
@@ -371,13 +373,13 @@ impl Diff {
             self.f64(&format!("{path}.{axis}"), *a, *b);
         }
     }
-    fn header(&mut self, rec: &crate::ros::msgs::Header, rep: &crate::ros::msgs::Header) {
+    fn header(&mut self, rec: &crate::msgs::Header, rep: &crate::msgs::Header) {
         self.eq("header.stamp", &rec.stamp, &rep.stamp);
         self.eq("header.frame_id", &rec.frame_id, &rep.frame_id);
     }
 }
 
-fn xyz(p: &crate::ros::msgs::Point) -> [f64; 3] {
+fn xyz(p: &crate::msgs::Point) -> [f64; 3] {
     [p.x, p.y, p.z]
 }
 
@@ -455,7 +457,7 @@ fn diff_state(rec: &WalkState, rep: &WalkState) -> Diff {
         xyz(&rec.right_foot_target),
         xyz(&rep.right_foot_target),
     );
-    let v = |v: &crate::ros::msgs::Vector3| [v.x, v.y, v.z];
+    let v = |v: &crate::msgs::Vector3| [v.x, v.y, v.z];
     d.point(
         "hip_feedback_offset",
         v(&rec.hip_feedback_offset),
@@ -787,7 +789,7 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                 let is_output =
                     topic == tp.joint_trajectory || topic == tp.state || topic == tp.zmp;
                 if topic == tp.diagnostics {
-                    if let Ok(d) = from_wire_bytes::<crate::ros::msgs::DiagnosticArray>(&data) {
+                    if let Ok(d) = from_wire_bytes::<crate::msgs::DiagnosticArray>(&data) {
                         for s in d.status.iter().filter(|s| s.name.ends_with(": recording")) {
                             let get = |k: &str| {
                                 s.values

@@ -1,12 +1,14 @@
 //! Bad input stops start-up with a message naming the file, the element and the reason.
 
-use pta_walker::params::{ParamKind, ParamValue, DESCRIPTORS};
-use pta_walker::robot::{ModelError, BUNDLED_URDF};
-use pta_walker::{Params, RobotModel};
+use pta_core::ModelError;
+use pta_core::Value;
+use pta_core::{Params, RobotModel};
+use pta_core::{ValueKind, DESCRIPTORS};
+use pta_walker::bridge::BUNDLED_URDF;
 use std::path::{Path, PathBuf};
 
 fn params() -> Params {
-    Params::bundled().expect("bundled params")
+    pta_walker::bridge::params::bundled().expect("bundled params")
 }
 
 fn model_err(urdf: &str) -> String {
@@ -33,7 +35,7 @@ fn assert_mentions(msg: &str, parts: &[&str]) {
 fn missing_urdf_file() {
     let mut p = params();
     p.robot.urdf_path = "/nonexistent/dir/robot.urdf".into();
-    let e = RobotModel::from_params(&p).unwrap_err();
+    let e = pta_walker::bridge::load_model(&p).unwrap_err();
     assert!(matches!(e, ModelError::Io { .. }));
     assert_mentions(
         &e.to_string(),
@@ -154,7 +156,9 @@ fn write_params(name: &str, body: &str) -> PathBuf {
 }
 
 fn load_err(path: &Path) -> String {
-    Params::load_file(path).unwrap_err().to_string()
+    pta_walker::bridge::params::load_file(path)
+        .unwrap_err()
+        .to_string()
 }
 
 /// Every numeric parameter, just below its minimum and just above its maximum.
@@ -168,7 +172,7 @@ fn every_numeric_parameter_out_of_range() {
             (hi + (1.0 + hi.abs()) * 0.01 + 1.0, "maximum"),
         ] {
             let value = match d.kind {
-                ParamKind::Integer => format!("{}", bad.round() as i64),
+                ValueKind::Integer => format!("{}", bad.round() as i64),
                 _ => format!("{bad:?}"),
             };
             let path = write_params(
@@ -176,7 +180,7 @@ fn every_numeric_parameter_out_of_range() {
                 &format!("    {}: {value}\n", d.name),
             );
             let e = load_err(&path);
-            if d.kind == ParamKind::Integer && (bad.round() as i64) < 0 {
+            if d.kind == ValueKind::Integer && (bad.round() as i64) < 0 {
                 assert_mentions(&e, &[path.to_str().expect("utf8"), d.name, "non-negative"]);
             } else {
                 assert_mentions(&e, &[path.to_str().expect("utf8"), d.name, word]);
@@ -192,10 +196,10 @@ fn every_numeric_parameter_out_of_range() {
 fn every_parameter_with_the_wrong_type() {
     for d in DESCRIPTORS {
         let wrong = match d.kind {
-            ParamKind::Bool | ParamKind::Integer | ParamKind::Double | ParamKind::StringArray => {
+            ValueKind::Bool | ValueKind::Integer | ValueKind::Double | ValueKind::StringArray => {
                 "\"text\""
             }
-            ParamKind::String => "[1, 2]",
+            ValueKind::String => "[1, 2]",
         };
         let path = write_params(
             &format!("{}-type.yaml", d.name),
@@ -269,31 +273,31 @@ fn inconsistent_parameters() {
 
 #[test]
 fn parameters_the_robot_cannot_walk_with() {
-    let model = RobotModel::from_params(&params()).expect("model");
+    let model = pta_walker::bridge::load_model(&params()).expect("model");
     let mut p = params();
-    p.set("gait.hip_height", &ParamValue::Double(0.3))
+    p.set("gait.hip_height", &Value::Double(0.3))
         .expect("in range");
-    let e = pta_walker::walker::check_params(&model, &p).unwrap_err();
-    assert_eq!(e.name, "gait.hip_height");
+    let e = pta_core::check_params(&model, &p).unwrap_err();
+    assert_eq!(e.key, "gait.hip_height");
     assert_mentions(&e.reason, &["stand pose", "beyond the leg's reach"]);
     let mut p = params();
-    p.set("command.max_lateral_step", &ParamValue::Double(0.025))
+    p.set("command.max_lateral_step", &Value::Double(0.025))
         .expect("in range");
-    let e = pta_walker::walker::check_params(&model, &p).unwrap_err();
-    assert_eq!(e.name, "command.max_lateral_step");
+    let e = pta_core::check_params(&model, &p).unwrap_err();
+    assert_eq!(e.key, "command.max_lateral_step");
     assert_mentions(&e.reason, &["model ZMP", "outside the stance sole"]);
     let mut p = params();
-    p.set("gait.swing_height", &ParamValue::Double(0.09))
+    p.set("gait.swing_height", &Value::Double(0.09))
         .expect("in range");
-    let e = pta_walker::walker::check_params(&model, &p).unwrap_err();
+    let e = pta_core::check_params(&model, &p).unwrap_err();
     assert!(e.reason.contains("joint "), "{e}");
 }
 
 #[test]
 fn sensor_frames_that_do_not_match_the_model() {
-    let model = RobotModel::from_params(&params()).expect("model");
+    let model = pta_walker::bridge::load_model(&params()).expect("model");
     let mut p = params();
     p.sensors.left_frames.pop();
-    let e = pta_walker::walker::check_params(&model, &p).unwrap_err();
-    assert_eq!(e.name, "sensors.left_frames");
+    let e = pta_core::check_params(&model, &p).unwrap_err();
+    assert_eq!(e.key, "sensors.left_frames");
 }

@@ -5,7 +5,7 @@
 #[path = "../benches/common/mod.rs"]
 mod common;
 
-use pta_walker::robot::Kinematics;
+use pta_core::Kinematics;
 use pta_walker::Walker;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -233,9 +233,9 @@ fn plan_on_bundled_defaults_meets_the_done_when_conditions() {
 /// The largest |acceleration| of any Cartesian target over the bundled walk, from the library
 /// (the CSV has no acceleration columns).
 fn planned_peak_acceleration() -> f64 {
-    use pta_walker::gait::planner::StepCommand;
-    let params = pta_walker::Params::bundled().expect("params");
-    let model = std::sync::Arc::new(pta_walker::RobotModel::from_params(&params).expect("model"));
+    use pta_core::StepCommand;
+    let params = pta_walker::bridge::params::bundled().expect("params");
+    let model = std::sync::Arc::new(pta_walker::bridge::load_model(&params).expect("model"));
     let cmd = StepCommand {
         length: params.gait.step_length,
         lateral: params.gait.lateral_step,

@@ -5,18 +5,21 @@ mod common;
 use common::Urdf;
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use pta_walker::gait::hermite::Cubic;
-use pta_walker::gait::planner::StepCommand;
-use pta_walker::gait::trajectory::{Motion, PhaseKind};
-use pta_walker::robot::{Kinematics, PointMotion};
-use pta_walker::walker::timeline::Scheduled;
-use pta_walker::{Params, RobotModel, Support, Walker};
+use pta_core::Cubic;
+use pta_core::Scheduled;
+use pta_core::StepCommand;
+use pta_core::{Kinematics, PointMotion};
+use pta_core::{Motion, PhaseKind};
+use pta_core::{Params, RobotModel, Support, Walker};
 use std::collections::HashMap;
 use std::sync::Arc;
 
 fn model_and_params() -> (Arc<RobotModel>, Params) {
-    let p = Params::bundled().expect("params");
-    (Arc::new(RobotModel::from_params(&p).expect("model")), p)
+    let p = pta_walker::bridge::params::bundled().expect("params");
+    (
+        Arc::new(pta_walker::bridge::load_model(&p).expect("model")),
+        p,
+    )
 }
 
 fn close(a: &Motion, b: &Motion, tol: f64) -> Result<(), String> {
@@ -135,9 +138,9 @@ proptest! {
     fn walks_are_c1_and_inside_the_limits(overrides in gait_strategy()) {
         let (model, mut params) = model_and_params();
         for (k, v) in &overrides {
-            params.set(k, &pta_walker::ParamValue::Double(*v)).map_err(|e| TestCaseError::fail(e.to_string()))?;
+            params.set(k, &pta_core::Value::Double(*v)).map_err(|e| TestCaseError::fail(e.to_string()))?;
         }
-        let accepted = pta_walker::walker::check_params(&model, &params);
+        let accepted = pta_core::check_params(&model, &params);
         prop_assume!(accepted.is_ok(), "refused: {:?}", accepted.err());
         let (phases, w, excess) = walk(&model, params, 4).map_err(TestCaseError::fail)?;
         prop_assert!(excess <= 0.0, "a setpoint is {excess} rad outside its limits");
@@ -207,7 +210,7 @@ proptest! {
         let j = j.expect("reachable");
         let mut kin = Kinematics::new(&model);
         kin.update(&model, &base, &j.q, &[0.0; 10], &[0.0; 10]);
-        let zmp = pta_walker::zmp::model_zmp(&model, &kin.frames, 0.0).expect("supported");
+        let zmp = pta_core::model_zmp(&model, &kin.frames, 0.0).expect("supported");
         let urdf = Urdf::bundled();
         let q: HashMap<String, f64> = model.joint_names().map(String::from).zip(j.q).collect();
         let com = urdf.centre_of_mass(base.p, &q);
@@ -271,10 +274,9 @@ fn most_sampled_gaits_are_accepted() {
         let overrides = strategy.new_tree(&mut runner).expect("sample").current();
         let mut p = base.clone();
         for (k, v) in &overrides {
-            p.set(k, &pta_walker::ParamValue::Double(*v))
-                .expect("in range");
+            p.set(k, &pta_core::Value::Double(*v)).expect("in range");
         }
-        match pta_walker::walker::check_params(&model, &p) {
+        match pta_core::check_params(&model, &p) {
             Ok(()) => accepted += 1,
             Err(e) => refusals.push(e.to_string()),
         }

@@ -2,29 +2,27 @@
 //! bundled file), its range and its description. On a mismatch this test prints the table to
 //! paste.
 
-use pta_walker::params::{ParamKind, DESCRIPTORS};
-use pta_walker::Params;
+use pta_core::{ValueKind, DESCRIPTORS};
 
 fn expected_table() -> String {
-    let p = Params::bundled().expect("bundled");
+    let p = pta_walker::bridge::params::bundled().expect("bundled");
     let mut s = String::from(
         "| parameter | type | default | range | live | description |\n|---|---|---|---|---|---|\n",
     );
     for d in DESCRIPTORS {
-        let default = p
-            .get(d.name)
-            .map(|v| pta_walker::params::value_to_yaml(&v))
+        let default = pta_walker::bridge::params::get(&p, d.name)
+            .map(|v| ros_args::value_to_yaml(&v))
             .unwrap_or_default();
         let range = match (d.kind, d.range) {
             (_, Some((lo, hi))) => format!("{lo} .. {hi}"),
             _ => String::new(),
         };
         let kind = match d.kind {
-            ParamKind::Bool => "bool",
-            ParamKind::Integer => "int",
-            ParamKind::Double => "double",
-            ParamKind::String => "string",
-            ParamKind::StringArray => "string[]",
+            ValueKind::Bool => "bool",
+            ValueKind::Integer => "int",
+            ValueKind::Double => "double",
+            ValueKind::String => "string",
+            ValueKind::StringArray => "string[]",
         };
         let live = if d.read_only { "no" } else { "yes" };
         s.push_str(&format!(
@@ -32,6 +30,12 @@ fn expected_table() -> String {
             d.name,
             default.replace('|', "\\|"),
             d.description.replace('|', "\\|")
+        ));
+    }
+    for (name, default, description) in pta_walker::bridge::params::NODE_PARAMS {
+        let default = ros_args::value_to_yaml(&ros_args::ParamValue::String(default.to_string()));
+        s.push_str(&format!(
+            "| `{name}` | string | `{default}` |  | no | {description} |\n"
         ));
     }
     s

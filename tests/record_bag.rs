@@ -8,9 +8,9 @@ use std::time::{Duration, Instant};
 
 use common::cdr::Cdr;
 use mcap::records::Record;
-use pta_walker::record::{
+use rosbag2_mcap::{
     offered_qos_profiles_yaml, recover, BagOptions, BagWriter, Compression, QosProfile,
-    RecordError, Recorder, TopicId, TopicSpec, TypeRegistry,
+    RecordError, Recorder, TopicId, TopicSpec,
 };
 
 fn tmp_dir(name: &str) -> PathBuf {
@@ -99,7 +99,7 @@ fn point_writer(dir: &Path, options: BagOptions) -> (BagWriter, TopicId) {
     (w, id)
 }
 
-fn write_bag(dir: &Path, options: BagOptions) -> pta_walker::record::BagSummary {
+fn write_bag(dir: &Path, options: BagOptions) -> rosbag2_mcap::BagSummary {
     let mut w = BagWriter::create(dir, options).unwrap();
     for s in specs() {
         w.add_topic(s).unwrap();
@@ -115,7 +115,7 @@ fn check_complete_bag(dir: &Path, compression: &str) {
     let name = dir.file_name().unwrap().to_str().unwrap();
     let path = dir.join(format!("{name}_0.mcap"));
     let buf = std::fs::read(&path).unwrap();
-    let reg = TypeRegistry::builtin();
+    let reg = pta_walker::msgs::type_registry();
 
     // Header: profile ros2.
     let first = mcap::read::LinearReader::new(&buf).unwrap().next().unwrap();
@@ -216,23 +216,27 @@ fn check_complete_bag(dir: &Path, compression: &str) {
     let md = mcap::read::metadata(&buf, &summary.metadata_indexes[0]).unwrap();
     assert_eq!(md.name, "rosbag2");
     let yaml = &md.metadata["serialized_metadata"];
-    let v: serde_yaml_ng::Value = serde_yaml_ng::from_str(yaml).unwrap();
-    assert_eq!(v["version"].as_u64(), Some(9));
+    let v = yaml_rust2::YamlLoader::load_from_str(yaml)
+        .unwrap()
+        .remove(0);
+    assert_eq!(v["version"].as_i64().map(|i| i as u64), Some(9));
     assert_eq!(v["storage_identifier"].as_str(), Some("mcap"));
-    assert_eq!(v["message_count"].as_u64(), Some(expected.len() as u64));
     assert_eq!(
-        v["topics_with_message_count"].as_sequence().unwrap().len(),
-        3
+        v["message_count"].as_i64().map(|i| i as u64),
+        Some(expected.len() as u64)
     );
+    assert_eq!(v["topics_with_message_count"].as_vec().unwrap().len(), 3);
     // metadata.yaml.
-    let file: serde_yaml_ng::Value =
-        serde_yaml_ng::from_str(&std::fs::read_to_string(dir.join("metadata.yaml")).unwrap())
-            .unwrap();
+    let file = yaml_rust2::YamlLoader::load_from_str(
+        &std::fs::read_to_string(dir.join("metadata.yaml")).unwrap(),
+    )
+    .unwrap()
+    .remove(0);
     let info = &file["rosbag2_bagfile_information"];
     assert_eq!(info, &v);
     let t0 = &info["topics_with_message_count"][0];
     assert_eq!(t0["topic_metadata"]["name"].as_str(), Some("/test/point"));
-    assert_eq!(t0["message_count"].as_u64(), Some(5));
+    assert_eq!(t0["message_count"].as_i64().map(|i| i as u64), Some(5));
     assert_eq!(
         t0["topic_metadata"]["offered_qos_profiles"][0]["reliability"].as_str(),
         Some("reliable")
@@ -242,7 +246,7 @@ fn check_complete_bag(dir: &Path, compression: &str) {
         Some(format!("{name}_0.mcap").as_str())
     );
     assert_eq!(
-        info["duration"]["nanoseconds"].as_u64(),
+        info["duration"]["nanoseconds"].as_i64().map(|i| i as u64),
         Some(stats.message_end_time - stats.message_start_time)
     );
 }
@@ -260,7 +264,7 @@ fn bag_reads_back_with_schemas_channels_and_messages() {
             &dir,
             BagOptions {
                 compression: c,
-                ..BagOptions::default()
+                ..pta_walker::msgs::bag_options()
             },
         );
         assert_eq!(summary.info.message_count, 13);
@@ -277,7 +281,7 @@ fn small_chunks_split_the_data() {
         &dir,
         BagOptions {
             chunk_size: 64,
-            ..BagOptions::default()
+            ..pta_walker::msgs::bag_options()
         },
     );
     let buf = std::fs::read(dir.join("b_0.mcap")).unwrap();
@@ -308,7 +312,7 @@ fn stream_unfinished(buf: &[u8]) -> Vec<(String, Vec<u8>)> {
 fn flush_is_time_based_with_an_injected_clock() {
     let base = tmp_dir("flush_clock");
     let dir = base.join("b");
-    let (mut w, id) = point_writer(&dir, BagOptions::default());
+    let (mut w, id) = point_writer(&dir, pta_walker::msgs::bag_options());
     let data = Cdr::new().point(1.0, 2.0, 3.0).finish();
     w.write(id, 10, 10, &data).unwrap();
     let path = w.mcap_path().to_path_buf();
@@ -336,7 +340,7 @@ fn flush_is_time_based_with_an_injected_clock() {
 fn recorder_flushes_within_a_second_of_wall_time_without_finish() {
     let base = tmp_dir("flush_wall");
     let dir = base.join("b");
-    let (w, id) = point_writer(&dir, BagOptions::default());
+    let (w, id) = point_writer(&dir, pta_walker::msgs::bag_options());
     let path = w.mcap_path().to_path_buf();
     let rec = Recorder::spawn(w, 16).unwrap();
     let data = Cdr::new().point(4.0, 5.0, 6.0).finish();
@@ -362,7 +366,7 @@ fn recorder_flushes_within_a_second_of_wall_time_without_finish() {
 fn recorder_drops_and_counts_instead_of_blocking() {
     let base = tmp_dir("drops");
     let dir = base.join("b");
-    let (w, id) = point_writer(&dir, BagOptions::default());
+    let (w, id) = point_writer(&dir, pta_walker::msgs::bag_options());
     let rec = Recorder::spawn(w, 4).unwrap();
     let data = Cdr::new().point(0.0, 0.0, 0.0).finish();
     let n = 20_000u64;
@@ -387,13 +391,17 @@ fn unwritable_paths_are_errors_naming_the_path() {
     let file = base.join("a_file");
     std::fs::write(&file, b"x").unwrap();
     let dir = file.join("bag");
-    let err = BagWriter::create(&dir, BagOptions::default()).unwrap_err();
+    let err = BagWriter::create(&dir, pta_walker::msgs::bag_options()).unwrap_err();
     let text = err.to_string();
     assert!(matches!(err, RecordError::Io { .. }), "{err:?}");
     assert!(text.contains(&*file.to_string_lossy()), "{text}");
     assert!(text.contains("os error"), "{text}");
 
-    let err = BagWriter::create("/proc/pta_walker_no_such/bag", BagOptions::default()).unwrap_err();
+    let err = BagWriter::create(
+        "/proc/pta_walker_no_such/bag",
+        pta_walker::msgs::bag_options(),
+    )
+    .unwrap_err();
     assert!(
         err.to_string().contains("/proc/pta_walker_no_such"),
         "{err}"
@@ -403,7 +411,7 @@ fn unwritable_paths_are_errors_naming_the_path() {
     let existing = base.join("exists");
     std::fs::create_dir(&existing).unwrap();
     assert!(matches!(
-        BagWriter::create(&existing, BagOptions::default()),
+        BagWriter::create(&existing, pta_walker::msgs::bag_options()),
         Err(RecordError::AlreadyExists(_))
     ));
     std::fs::remove_dir_all(&base).unwrap();
@@ -412,7 +420,7 @@ fn unwritable_paths_are_errors_naming_the_path() {
 #[test]
 fn unknown_types_and_duplicate_topics_are_errors() {
     let base = tmp_dir("bad_topics");
-    let mut w = BagWriter::create(base.join("b"), BagOptions::default()).unwrap();
+    let mut w = BagWriter::create(base.join("b"), pta_walker::msgs::bag_options()).unwrap();
     let err = w
         .add_topic(TopicSpec::new(
             "/x",
@@ -436,7 +444,7 @@ fn unknown_types_and_duplicate_topics_are_errors() {
 fn recover_a_killed_recording() {
     let base = tmp_dir("recover");
     let dir = base.join("killed");
-    let mut w = BagWriter::create(&dir, BagOptions::default()).unwrap();
+    let mut w = BagWriter::create(&dir, pta_walker::msgs::bag_options()).unwrap();
     for s in specs() {
         w.add_topic(s).unwrap();
     }
@@ -506,7 +514,7 @@ fn full_disk_is_an_error_not_a_panic() {
         let options = BagOptions {
             compression: Compression::None,
             chunk_size: 4096,
-            ..BagOptions::default()
+            ..pta_walker::msgs::bag_options()
         };
         point_writer(&mnt.join(name), options)
     };
@@ -558,7 +566,7 @@ fn full_disk_is_an_error_not_a_panic() {
 fn empty_bag_is_valid() {
     let base = tmp_dir("empty");
     let dir = base.join("e");
-    let (w, _) = point_writer(&dir, BagOptions::default());
+    let (w, _) = point_writer(&dir, pta_walker::msgs::bag_options());
     let s = w.finish().unwrap();
     assert_eq!(s.info.message_count, 0);
     let buf = std::fs::read(dir.join("e_0.mcap")).unwrap();

@@ -5,8 +5,6 @@
 //! msg/msg/*.msg. These are fixtures; tests/python/test_type_hash.py checks the same against
 //! the installed packages directly.
 
-use pta_walker::record::TypeRegistry;
-
 const EXPECTED: &[(&str, &str)] = &[
     (
         "builtin_interfaces/msg/Time",
@@ -68,7 +66,7 @@ const EXPECTED: &[(&str, &str)] = &[
 
 #[test]
 fn standard_type_hashes_match_the_ros_wheels() {
-    let reg = TypeRegistry::builtin();
+    let reg = pta_walker::msgs::type_registry();
     let mut bad = Vec::new();
     for (ty, expected) in EXPECTED {
         let got = reg.type_hash(ty).unwrap();
@@ -81,7 +79,7 @@ fn standard_type_hashes_match_the_ros_wheels() {
 
 #[test]
 fn every_builtin_definition_hashes() {
-    let reg = TypeRegistry::builtin();
+    let reg = pta_walker::msgs::type_registry();
     for ty in reg.type_names() {
         let h = reg.type_hash(ty).unwrap();
         assert!(h.starts_with("RIHS01_") && h.len() == 7 + 64, "{ty}: {h}");

@@ -10,9 +10,9 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use mcap::records::Record;
-use pta_walker::record::recover;
+use pta_walker::msgs::{from_wire_bytes, to_wire_bytes, FootPressure, WalkState};
 use pta_walker::replay::{replay, ReplayOptions, ReplayReport};
-use pta_walker::ros::msgs::{from_wire_bytes, to_wire_bytes, FootPressure, WalkState};
+use rosbag2_mcap::recover;
 
 const BAG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/walk_bag");
 const REGENERATE: &str = "rm -rf tests/data/walk_bag && .venv/bin/python tests/python/make_walk_bag.py tests/data/walk_bag";

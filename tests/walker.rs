@@ -1,17 +1,21 @@
 //! The walker's behaviour, driven like the node drives it: ticks at the control rate, sole
 //! forces from a simple ground model, commands and parameter changes.
 
-use pta_walker::gait::trajectory::PhaseKind;
-use pta_walker::walker::{Event, PressureReject, Touchdown};
-use pta_walker::{ParamValue, Params, RobotModel, Side, Support, Walker};
+use pta_core::PhaseKind;
+use pta_core::Value;
+use pta_core::{Event, PressureReject, Touchdown};
+use pta_core::{Params, RobotModel, Side, Support, Walker};
 use std::sync::Arc;
 
 const DT: f64 = 0.005;
 const WEIGHT: f64 = 2.063 * 9.80665;
 
 fn setup() -> (Arc<RobotModel>, Params) {
-    let p = Params::bundled().expect("params");
-    (Arc::new(RobotModel::from_params(&p).expect("model")), p)
+    let p = pta_walker::bridge::params::bundled().expect("params");
+    (
+        Arc::new(pta_walker::bridge::load_model(&p).expect("model")),
+        p,
+    )
 }
 
 /// Ground height under a sole centre at (x, y).
@@ -301,7 +305,7 @@ fn cliff(x: f64, _: f64) -> f64 {
 /// Largest change of a target velocity between consecutive ticks, over what the target's
 /// acceleration allows.
 fn velocity_jumps(w: &mut Walker, sim: &Sim, t0: f64, t1: f64) -> f64 {
-    let mut prev: Option<pta_walker::gait::trajectory::CartesianTargets> = None;
+    let mut prev: Option<pta_core::CartesianTargets> = None;
     let mut worst: f64 = 0.0;
     let mut t = t0;
     while t < t1 {
@@ -479,7 +483,7 @@ fn consecutive_windows_agree_where_they_overlap() {
     let (model, mut p) = setup();
     walking(&mut p, 3);
     let mut w = Walker::new(model, p, 0.0).expect("walker");
-    let mut prev: Vec<pta_walker::walker::Setpoint> = Vec::new();
+    let mut prev: Vec<pta_core::Setpoint> = Vec::new();
     let mut t = 0.0;
     let mut compared = 0;
     let mut started = 0;
@@ -542,7 +546,7 @@ fn gait_changes_wait_for_the_step_boundary_and_bad_ones_are_refused() {
     assert_eq!(w.status().phase, PhaseKind::Single);
     let landing_before = swing_landing(&w);
     let mut q = w.params().clone();
-    q.set("gait.step_length", &ParamValue::Double(0.05))
+    q.set("gait.step_length", &Value::Double(0.05))
         .expect("in range");
     w.set_params(q).expect("accepted");
     let t = w.status().time + DT;
@@ -560,7 +564,7 @@ fn gait_changes_wait_for_the_step_boundary_and_bad_ones_are_refused() {
     assert_eq!(w.requested_params().gait.step_length, 0.05);
     // Refused: the old value is kept, with the reason.
     let mut bad = w.params().clone();
-    bad.set("gait.hip_height", &ParamValue::Double(0.3))
+    bad.set("gait.hip_height", &Value::Double(0.3))
         .expect("in range");
     let e = w.set_params(bad).unwrap_err();
     assert!(e.reason.contains("stand pose"), "{e}");
@@ -582,7 +586,7 @@ fn swing_landing(w: &Walker) -> [f64; 3] {
 #[test]
 fn joint_targets_are_clamped_into_the_limits() {
     let (model, _) = setup();
-    let mut t = pta_walker::robot::JointTargets::default();
+    let mut t = pta_core::JointTargets::default();
     t.q[2] = -0.3; // knee bent backwards
     t.q[0] = f64::NAN;
     t.qd[1] = 100.0;
@@ -592,7 +596,7 @@ fn joint_targets_are_clamped_into_the_limits() {
     assert_eq!((t.qd[2], t.qdd[2]), (0.0, 0.0));
     assert!(t.q[0].is_finite() && t.q[0] >= -0.6 && t.q[0] <= 0.6);
     assert_eq!(t.qd[1], 6.5);
-    assert!(pta_walker::robot::check_limits(&model, &t.q, &t.qd).is_ok());
+    assert!(pta_core::check_limits(&model, &t.q, &t.qd).is_ok());
 }
 
 /// A foot that bounces (loses contact for a tick) right after an early touchdown: the

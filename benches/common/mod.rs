@@ -3,17 +3,20 @@
 //! per-tick core that `tick_core` measures. Each target uses a part of it.
 #![allow(dead_code)]
 
-use pta_walker::gait::planner::{self, StepCommand, StepStart};
-use pta_walker::gait::trajectory::{Motion, Phase, PhaseKind, Traj3};
-use pta_walker::robot::{Kinematics, PointMotion, RobotModel};
-use pta_walker::walker::optimize::{optimise, point_motion};
-use pta_walker::zmp::{model_zmp, CopAccumulator};
-use pta_walker::{Params, Side, Walker};
+use pta_core::{model_zmp, CopAccumulator};
+use pta_core::{optimise, point_motion};
+use pta_core::{planner, StepCommand, StepStart};
+use pta_core::{Kinematics, PointMotion, RobotModel};
+use pta_core::{Motion, Phase, PhaseKind, Traj3};
+use pta_core::{Params, Side, Walker};
 use std::sync::Arc;
 
 pub fn setup() -> (Arc<RobotModel>, Params) {
-    let p = Params::bundled().expect("params");
-    (Arc::new(RobotModel::from_params(&p).expect("model")), p)
+    let p = pta_walker::bridge::params::bundled().expect("params");
+    (
+        Arc::new(pta_walker::bridge::load_model(&p).expect("model")),
+        p,
+    )
 }
 
 /// A steady-state step (double support + single support) planned by the optimiser.
@@ -23,13 +26,13 @@ pub fn steady_step(model: &RobotModel, p: &Params) -> (Phase, Phase) {
         lateral: 0.0,
     };
     let feet = [
-        pta_walker::frames::Point3::new(0.1, 0.056, 0.0),
-        pta_walker::frames::Point3::new(0.0, -0.056, 0.0),
+        pta_core::Point3::new(0.1, 0.056, 0.0),
+        pta_core::Point3::new(0.0, -0.056, 0.0),
     ];
     let start = StepStart {
         hip: Motion {
-            p: pta_walker::frames::Point3::new(0.0, -0.075, p.gait.hip_height),
-            v: pta_walker::frames::Vector::new(0.015, 0.0, 0.0),
+            p: pta_core::Point3::new(0.0, -0.075, p.gait.hip_height),
+            v: pta_core::Vector::new(0.015, 0.0, 0.0),
             a: Default::default(),
         },
         feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],

@@ -36,12 +36,10 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 use serde_json::{json, Value};
 
-use crate::record::{BagRecord, BagStream, StreamEnd};
+use crate::msgs::{from_wire_bytes, DiagnosticArray, FootPressure, JointTrajectory, WalkState};
 use crate::replay::{RecordedSetup, ReplayError};
-use crate::ros::msgs::{
-    from_wire_bytes, DiagnosticArray, FootPressure, JointTrajectory, WalkState,
-};
 use crate::ros::runtime::{RECORD_METADATA, RECORD_PARAM_CHANGE};
+use rosbag2_mcap::{BagRecord, BagStream, StreamEnd};
 
 pub use plot::PLOTS;
 
@@ -51,7 +49,7 @@ pub enum ReportError {
     #[error("{0}")]
     Bag(#[from] ReplayError),
     #[error("{0}")]
-    Read(#[from] crate::record::RecordError),
+    Read(#[from] rosbag2_mcap::RecordError),
     #[error("{path}: {reason}")]
     Output { path: PathBuf, reason: String },
     #[error("{path}: {reason}")]
@@ -218,7 +216,7 @@ pub fn read_bag(path: &Path) -> Result<(RecordedSetup, BagData, StreamEnd), Repo
 }
 
 fn state_sample(t: f64, m: &WalkState) -> StateSample {
-    let p3 = |p: &crate::ros::msgs::Point| [p.x, p.y, p.z];
+    let p3 = |p: &crate::msgs::Point| [p.x, p.y, p.z];
     StateSample {
         t,
         phase: m.phase,
@@ -251,7 +249,7 @@ pub fn touchdowns(
     states: &[StateSample],
     forces: &SoleForces,
     period: f64,
-    params: &crate::params::Params,
+    params: &pta_core::Params,
 ) -> Vec<TouchdownEvent> {
     let mut out = Vec::new();
     let mut i = 0;

@@ -10,7 +10,7 @@
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use super::msgs::Time;
+use crate::msgs::Time;
 
 #[derive(Debug, Default)]
 struct SimState {

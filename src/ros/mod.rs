@@ -1,16 +1,15 @@
-//! The only code that knows DDS: command line, names, messages, QoS, parameters, clock and
-//! the node runtime. See `design.md` §5 for the interface this implements.
+//! The only code that knows DDS: QoS, clock, the node, its parameter services and the
+//! runtime. See `design.md` §5 for the interface this implements. What it uses without DDS:
+//! the command line and parameter files ([`ros_args`]), the message types ([`crate::msgs`]),
+//! the parameter table and the controller interface ([`crate::bridge`]).
 //!
 //! | module | what | I/O |
 //! |---|---|---|
-//! | [`crate::ros_args`] (top level, pure) | `--ros-args` (rcl-compatible), name expansion and remapping, params-file YAML | none (files read only by `RosArgs::load_parameter_overrides`) |
-//! | [`msgs`] | serde structs of every message used, with their ROS type names | none |
 //! | [`qos`] | the QoS of every topic | none |
-//! | [`params`] | parameter descriptors, values and change rules | none |
 //! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
-//! | [`runtime`] | the fixed-rate loop around a pure [`runtime::Controller`] | DDS |
+//! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
 //! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
 //!
 //! Building a node (as [`walker_node::run`] does; `tests/python/test_node.py` drives the
@@ -31,10 +30,8 @@
 //! ```
 
 pub mod clock;
-pub mod msgs;
 pub mod node;
 pub mod param_services;
-pub mod params;
 pub mod qos;
 pub mod runtime;
 pub mod walker_node;

@@ -24,11 +24,11 @@ use serde::de::DeserializeOwned;
 use serde::Serialize;
 
 use super::clock::SimClock;
-use super::msgs::{Clock, RosMessage, Time};
 use super::param_services::ParamServices;
-use super::params::{ParamSpec, ParamTable, Validator};
 use super::qos;
-use crate::ros_args::{LogSeverity, NodeIdentity, ParamValue, RosArgs};
+use crate::bridge::param_table::{ParamSpec, ParamTable, Validator};
+use crate::msgs::{Clock, RosMessage, Time};
+use ros_args::{LogSeverity, NodeIdentity, ParamValue, RosArgs};
 
 /// Something that stops the node from starting, with a message for the user.
 #[derive(Debug)]
@@ -655,7 +655,7 @@ impl RosNode {
     }
 
     /// All values, for the controller's start-up configuration.
-    pub fn params(&self) -> super::params::ParamSet {
+    pub fn params(&self) -> crate::bridge::param_table::ParamSet {
         self.params
             .lock()
             .unwrap_or_else(|e| e.into_inner())

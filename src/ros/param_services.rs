@@ -22,9 +22,9 @@ use ros2_client::{
 };
 
 use super::node::{NodeClock, NodeError, RosLogger};
-use super::params::{wire, ParamTable};
 use super::qos;
-use crate::ros_args::{NodeIdentity, ParamValue, RosArgs};
+use crate::bridge::param_table::{wire, ParamTable};
+use ros_args::{NodeIdentity, ParamValue, RosArgs};
 
 type Changes = mpsc::Sender<Vec<(String, ParamValue)>>;
 

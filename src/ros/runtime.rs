@@ -11,94 +11,19 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
-use super::msgs::RosMessage;
-use super::msgs::{
+use super::node::{NodeError, RosNode, TopicPublisher, TopicSubscription};
+use super::qos;
+use crate::bridge::param_table::ParamSpec;
+use crate::bridge::{Controller, Inputs, Latest, TickInfo};
+use crate::msgs::RosMessage;
+use crate::msgs::{
     to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory,
     KeyValue, PointStamped, Time, Twist, WalkState,
 };
-use super::node::{NodeError, RosNode, TopicPublisher, TopicSubscription};
-use super::params::{ParamSet, ParamSpec};
-use super::qos;
-use crate::record::{
-    BagOptions, BagWriter, RecordError, Recorder, RecorderStats, TopicId, TopicSpec,
-};
-use crate::ros_args::ParamValue;
+use ros_args::ParamValue;
+use rosbag2_mcap::{BagWriter, RecordError, Recorder, RecorderStats, TopicId, TopicSpec};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
-
-/// An input: the samples taken this tick, and the newest sample ever, with when it was taken
-/// (node time).
-#[derive(Debug, Clone)]
-pub struct Latest<T> {
-    pub msg: Option<T>,
-    /// Node time at which the newest sample was taken from DDS.
-    pub received_at: Option<Time>,
-    /// Samples taken this tick, oldest first (the buffer is reused from tick to tick).
-    pub batch: Vec<T>,
-    /// `batch.len()`.
-    pub new: usize,
-    pub total: u64,
-}
-
-impl<T> Default for Latest<T> {
-    fn default() -> Self {
-        Latest {
-            msg: None,
-            received_at: None,
-            batch: Vec::new(),
-            new: 0,
-            total: 0,
-        }
-    }
-}
-
-impl<T> Latest<T> {
-    /// Seconds since the newest sample, on the node's clock.
-    pub fn age(&self, now: Time) -> Option<f64> {
-        self.received_at
-            .map(|t| (now.to_nanos() - t.to_nanos()) as f64 * 1e-9)
-    }
-}
-
-/// Everything the controller may read in one tick.
-#[derive(Debug, Clone, Default)]
-pub struct Inputs {
-    pub foot_left: Latest<FootPressure>,
-    pub foot_right: Latest<FootPressure>,
-    pub cmd_vel: Latest<Twist>,
-}
-
-/// The tick being run.
-#[derive(Debug, Clone, Copy)]
-pub struct TickInfo {
-    pub index: u64,
-    /// The tick's time (sim time or system time), on the control-period grid.
-    pub now: Time,
-    pub period: Duration,
-    /// Grid points skipped before this tick (the loop was late or the clock jumped).
-    pub missed: u64,
-}
-
-/// What one tick publishes (each optional).
-#[derive(Debug, Clone, Default)]
-pub struct Outputs {
-    pub trajectory: Option<JointTrajectory>,
-    pub state: Option<WalkState>,
-    pub zmp: Option<PointStamped>,
-}
-
-/// The per-tick logic. Pure: no I/O, time comes in as an argument.
-pub trait Controller {
-    fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs;
-
-    /// Accepted parameter changes (already validated), with the full new set.
-    fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
-
-    /// Extra diagnostics, published with the loop's own once a second.
-    fn diagnostics(&self, _now: Time) -> Vec<DiagnosticStatus> {
-        Vec::new()
-    }
-}
 
 /// SIGINT / SIGTERM. The first one asks the loop to stop; a second SIGINT or SIGTERM ends the
 /// process at once (exit status 1).
@@ -303,8 +228,8 @@ impl Runtime {
         dir: &std::path::Path,
         metadata: BTreeMap<String, String>,
     ) -> Result<PathBuf, RecordError> {
-        use crate::record::{Durability, QosProfile as Q};
-        let mut bag = BagWriter::create(dir, BagOptions::default())?;
+        use rosbag2_mcap::{Durability, QosProfile as Q};
+        let mut bag = BagWriter::create(dir, crate::msgs::bag_options())?;
         let reliable = |d: u32| Q::reliable(d).with_durability(Durability::Volatile);
         let mut add = |topic: &str, ty: &str, qos: Q| bag.add_topic(TopicSpec::new(topic, ty, qos));
         let topics = RecordTopics {
@@ -363,7 +288,7 @@ impl Runtime {
     }
 
     /// Finishes the recording (summary, `metadata.yaml`); call on shutdown.
-    pub fn finish_recording(&mut self) -> Option<Result<crate::record::BagSummary, RecordError>> {
+    pub fn finish_recording(&mut self) -> Option<Result<rosbag2_mcap::BagSummary, RecordError>> {
         self.recording.take().map(|r| r.recorder.finish())
     }
 
@@ -509,7 +434,7 @@ impl Runtime {
             // Applied after the tick at `after_tick_ns` and before the next one.
             let mut map: BTreeMap<String, String> = changed
                 .iter()
-                .map(|(n, v)| (n.clone(), crate::params::value_to_yaml(v)))
+                .map(|(n, v)| (n.clone(), ros_args::value_to_yaml(v)))
                 .collect();
             let last = self.last_tick.map_or(0, |t| t.to_nanos());
             map.insert("after_tick_ns".into(), last.to_string());

@@ -3,6 +3,7 @@
 //! durations as `{sec, nsec}`, "not set" durations as the RMW infinite duration).
 
 use std::fmt::Write as _;
+use yaml_rust2::{Yaml, YamlLoader};
 
 /// History policy.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -220,74 +221,83 @@ mod tests {
     }
 }
 
-#[derive(serde::Deserialize)]
-struct YamlDuration {
-    sec: u64,
-    nsec: u64,
-}
-
-#[derive(serde::Deserialize)]
-struct YamlQos {
-    history: serde_yaml_ng::Value,
-    depth: u32,
-    reliability: serde_yaml_ng::Value,
-    durability: serde_yaml_ng::Value,
-    deadline: YamlDuration,
-    lifespan: YamlDuration,
-    liveliness: serde_yaml_ng::Value,
-    liveliness_lease_duration: YamlDuration,
-    avoid_ros_namespace_conventions: bool,
-}
+/// One profile of the list, read from its YAML mapping.
+struct YamlQos<'a>(&'a Yaml);
 
 /// A policy as rosbag2 writes it: a string (format 9) or the rmw enum value (format <= 8).
-fn policy(v: &serde_yaml_ng::Value) -> (Option<&str>, Option<u64>) {
-    (v.as_str(), v.as_u64())
+fn policy(v: &Yaml) -> (Option<&str>, Option<u64>) {
+    (v.as_str(), v.as_i64().and_then(|i| u64::try_from(i).ok()))
 }
 
-impl YamlQos {
-    fn into_profile(self) -> QosProfile {
-        let d = |x: YamlDuration| QosDuration {
-            sec: x.sec,
-            nsec: x.nsec,
-        };
-        let history = match policy(&self.history) {
+impl<'a> YamlQos<'a> {
+    fn field(&self, key: &str) -> Result<&'a Yaml, String> {
+        let v = &self.0[key];
+        if v.is_badvalue() {
+            Err(format!("missing field `{key}`"))
+        } else {
+            Ok(v)
+        }
+    }
+
+    fn uint(v: &Yaml, key: &str) -> Result<u64, String> {
+        v.as_i64()
+            .and_then(|i| u64::try_from(i).ok())
+            .ok_or_else(|| format!("{key}: expected a non-negative integer"))
+    }
+
+    fn duration(&self, key: &str) -> Result<QosDuration, String> {
+        let d = self.field(key)?;
+        Ok(QosDuration {
+            sec: Self::uint(&d["sec"], &format!("{key}.sec"))?,
+            nsec: Self::uint(&d["nsec"], &format!("{key}.nsec"))?,
+        })
+    }
+
+    fn into_profile(self) -> Result<QosProfile, String> {
+        let depth = u32::try_from(Self::uint(self.field("depth")?, "depth")?)
+            .map_err(|_| "depth: out of range".to_string())?;
+        let avoid = self
+            .field("avoid_ros_namespace_conventions")?
+            .as_bool()
+            .ok_or("avoid_ros_namespace_conventions: expected a bool")?;
+        let history = match policy(self.field("history")?) {
             (Some("system_default"), _) | (_, Some(0)) => History::SystemDefault,
             (Some("keep_last"), _) | (_, Some(1)) => History::KeepLast,
             (Some("keep_all"), _) | (_, Some(2)) => History::KeepAll,
             _ => History::Unknown,
         };
-        let reliability = match policy(&self.reliability) {
+        let reliability = match policy(self.field("reliability")?) {
             (Some("system_default"), _) | (_, Some(0)) => Reliability::SystemDefault,
             (Some("reliable"), _) | (_, Some(1)) => Reliability::Reliable,
             (Some("best_effort"), _) | (_, Some(2)) => Reliability::BestEffort,
             (Some("best_available"), _) | (_, Some(4)) => Reliability::BestAvailable,
             _ => Reliability::Unknown,
         };
-        let durability = match policy(&self.durability) {
+        let durability = match policy(self.field("durability")?) {
             (Some("system_default"), _) | (_, Some(0)) => Durability::SystemDefault,
             (Some("transient_local"), _) | (_, Some(1)) => Durability::TransientLocal,
             (Some("volatile"), _) | (_, Some(2)) => Durability::Volatile,
             (Some("best_available"), _) | (_, Some(4)) => Durability::BestAvailable,
             _ => Durability::Unknown,
         };
-        let liveliness = match policy(&self.liveliness) {
+        let liveliness = match policy(self.field("liveliness")?) {
             (Some("system_default"), _) | (_, Some(0)) => Liveliness::SystemDefault,
             (Some("automatic"), _) | (_, Some(1)) => Liveliness::Automatic,
             (Some("manual_by_topic"), _) | (_, Some(3)) => Liveliness::ManualByTopic,
             (Some("best_available"), _) | (_, Some(5)) => Liveliness::BestAvailable,
             _ => Liveliness::Unknown,
         };
-        QosProfile {
+        Ok(QosProfile {
             history,
-            depth: self.depth,
+            depth,
             reliability,
             durability,
-            deadline: d(self.deadline),
-            lifespan: d(self.lifespan),
+            deadline: self.duration("deadline")?,
+            lifespan: self.duration("lifespan")?,
             liveliness,
-            liveliness_lease_duration: d(self.liveliness_lease_duration),
-            avoid_ros_namespace_conventions: self.avoid_ros_namespace_conventions,
-        }
+            liveliness_lease_duration: self.duration("liveliness_lease_duration")?,
+            avoid_ros_namespace_conventions: avoid,
+        })
     }
 }
 
@@ -296,10 +306,19 @@ pub fn parse_offered_qos_profiles(yaml: &str) -> Result<Vec<QosProfile>, String>
     if yaml.trim().is_empty() {
         return Ok(Vec::new());
     }
-    let list: Vec<YamlQos> = serde_yaml_ng::from_str(yaml).map_err(|e| e.to_string())?;
-    Ok(list.into_iter().map(YamlQos::into_profile).collect())
+    let docs = YamlLoader::load_from_str(yaml).map_err(|e| e.to_string())?;
+    let Some(Yaml::Array(list)) = docs.first() else {
+        return Err("offered_qos_profiles: expected a list of profiles".to_string());
+    };
+    list.iter()
+        .enumerate()
+        .map(|(i, p)| {
+            YamlQos(p)
+                .into_profile()
+                .map_err(|e| format!("offered_qos_profiles[{i}]: {e}"))
+        })
+        .collect()
 }
-
 #[cfg(test)]
 mod parse_tests {
     use super::*;

@@ -21,8 +21,8 @@
 use super::hermite::Cubic;
 use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
 use super::trajectory::{load_on, Axis, Motion, Phase, PhaseKind, Traj3, LOAD_EVEN};
+use crate::config::GaitParams;
 use crate::frames::{Odom, Point3, Side, Support};
-use crate::params::GaitParams;
 
 /// What one step should do, already clamped to the allowed range.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

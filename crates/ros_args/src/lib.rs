@@ -21,6 +21,7 @@ mod lexer;
 pub mod names;
 pub mod params_file;
 pub mod value;
+mod write;
 
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -36,6 +37,7 @@ pub use params_file::{
     PARAMS_KEY,
 };
 pub use value::ParamValue;
+pub use write::{quote, quote_into, value_to_yaml};
 
 pub const ROS_ARGS_FLAG: &str = "--ros-args";
 pub const ROS_ARGS_END: &str = "--";

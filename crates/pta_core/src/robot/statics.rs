@@ -17,7 +17,7 @@
 use super::kinematics::Kinematics;
 use super::model::RobotModel;
 use super::DRIVEN_JOINTS;
-use crate::zmp::GRAVITY;
+use crate::frames::GRAVITY;
 use nalgebra::Vector3;
 
 /// Precomputed link sets of the driven joints.
@@ -108,12 +108,11 @@ impl Statics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
     use crate::robot::PointMotion;
 
     fn setup() -> (RobotModel, Kinematics, Statics) {
-        let p = Params::bundled().expect("params");
-        let m = RobotModel::from_params(&p).expect("model");
+        let p = crate::testing::bundled_params().expect("params");
+        let m = crate::testing::bundled_model(&p).expect("model");
         let k = Kinematics::for_dynamics(&m);
         let s = Statics::new(&m);
         (m, k, s)

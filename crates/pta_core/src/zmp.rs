@@ -9,12 +9,9 @@
 //!
 //! All fixed-capacity: nothing here allocates.
 
+use crate::frames::GRAVITY;
 use crate::robot::{LinkFrame, RobotModel, SoleRect};
 
-/// Most force sensors per sole.
-pub const MAX_SENSORS: usize = 8;
-/// Standard gravity [m/s^2].
-pub const GRAVITY: f64 = 9.80665;
 /// Most vertices of a support polygon (two rectangles).
 pub const MAX_VERTICES: usize = 8;
 

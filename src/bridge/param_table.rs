@@ -12,7 +12,7 @@
 use std::collections::BTreeMap;
 use std::fmt;
 
-use crate::ros_args::ParamValue;
+use ros_args::ParamValue;
 
 /// Tolerance rclcpp uses when checking floating-point ranges and steps.
 pub const FLOAT_RANGE_TOLERANCE: f64 = 1e-6;
@@ -129,15 +129,15 @@ pub type Validator = Box<dyn Fn(&ParamSet) -> Result<(), String> + Send + Sync>;
 
 /// Why start-up parameters could not be applied.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ParamError(pub String);
+pub struct ConfigError(pub String);
 
-impl fmt::Display for ParamError {
+impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.0)
     }
 }
 
-impl std::error::Error for ParamError {}
+impl std::error::Error for ConfigError {}
 
 /// The node's parameters.
 pub struct ParamTable {
@@ -240,7 +240,10 @@ impl ParamTable {
     /// Applies start-up overrides (read-only parameters may be set here) and checks the
     /// result. Overrides for undeclared names are returned as warnings, as rclcpp ignores
     /// them. Any other problem is an error naming the parameter.
-    pub fn start(&mut self, overrides: &[(String, ParamValue)]) -> Result<Vec<String>, ParamError> {
+    pub fn start(
+        &mut self,
+        overrides: &[(String, ParamValue)],
+    ) -> Result<Vec<String>, ConfigError> {
         let mut warnings = Vec::new();
         let mut candidate = self.values.clone();
         for (name, value) in overrides {
@@ -250,16 +253,16 @@ impl ParamTable {
                 ));
                 continue;
             };
-            self.check_one(spec, value, true).map_err(ParamError)?;
+            self.check_one(spec, value, true).map_err(ConfigError)?;
             candidate.values.insert(name.clone(), value.clone());
         }
         for spec in &self.specs {
             if let Some(v) = candidate.get(&spec.name) {
-                check_range(spec, v).map_err(|e| ParamError(format!("default: {e}")))?;
+                check_range(spec, v).map_err(|e| ConfigError(format!("default: {e}")))?;
             }
         }
         if let Some(v) = &self.validator {
-            v(&candidate).map_err(|e| ParamError(format!("parameters refused: {e}")))?;
+            v(&candidate).map_err(|e| ConfigError(format!("parameters refused: {e}")))?;
         }
         self.values = candidate;
         Ok(warnings)

@@ -1,25 +1,43 @@
-//! Node parameters: typed, nested, validated.
+//! The walker's configuration: typed, nested, validated, with no ROS in it.
 //!
-//! Every parameter has one entry in [`DESCRIPTORS`]: its ROS 2 name (dotted path of the nested
-//! struct), type, range and description. The same table serves the parameter file, the
-//! `--ros-args -p` overrides and the live ROS 2 parameter services, so a value is checked the
-//! same way wherever it comes from. Checks that need the robot model (reachability, joint
-//! limits over a whole step) are done by the walker on top of [`Params::validate`].
+//! Every setting has one entry in [`DESCRIPTORS`]: its key (the dotted path of the nested
+//! struct, e.g. `gait.step_length`), type, range and description. Whatever reads settings from
+//! outside (the node's parameter table, a parameter file, a live parameter service) goes through
+//! [`Params::set`], so a value is checked the same way wherever it comes from. Checks that need
+//! the robot model (reachability, joint limits over a whole step) are
+//! [`crate::check_params`]'s, on top of [`Params::validate`].
 
 use crate::frames::Side;
-use crate::ros_args::{parse_params_yaml, ParamsFileError};
-use std::path::Path;
+use std::fmt;
 
-/// The bundled parameter file (Dany Walker defaults), compiled in.
-pub const BUNDLED_PARAMS: &str = include_str!("../params/dany_walker.yaml");
-/// The node's default fully qualified name, as the bundled parameter file names it.
-pub const DEFAULT_NODE_FQN: &str = "/pta_walker";
+/// Most force sensors one sole may have (fixed-size buffers keep the tick allocation-free).
+pub const MAX_SENSORS: usize = 8;
 
-pub use crate::ros_args::ParamValue;
+/// A setting's value, as it comes from outside.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Bool(bool),
+    Integer(i64),
+    Double(f64),
+    String(String),
+    StringArray(Vec<String>),
+}
 
-/// The ROS 2 type of a parameter.
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Bool(b) => write!(f, "{b}"),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Double(d) => write!(f, "{d:?}"),
+            Value::String(s) => write!(f, "{s:?}"),
+            Value::StringArray(v) => write!(f, "{v:?}"),
+        }
+    }
+}
+
+/// The type of a setting.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ParamKind {
+pub enum ValueKind {
     Bool,
     Integer,
     Double,
@@ -27,23 +45,23 @@ pub enum ParamKind {
     StringArray,
 }
 
-impl ParamKind {
+impl ValueKind {
     pub fn name(self) -> &'static str {
         match self {
-            ParamKind::Bool => "bool",
-            ParamKind::Integer => "integer",
-            ParamKind::Double => "double",
-            ParamKind::String => "string",
-            ParamKind::StringArray => "string array",
+            ValueKind::Bool => "bool",
+            ValueKind::Integer => "integer",
+            ValueKind::Double => "double",
+            ValueKind::String => "string",
+            ValueKind::StringArray => "string array",
         }
     }
 }
 
 /// One parameter: name, type, range, and whether it can change while the node runs.
 #[derive(Clone, Copy, Debug)]
-pub struct ParamDescriptor {
+pub struct Descriptor {
     pub name: &'static str,
-    pub kind: ParamKind,
+    pub kind: ValueKind,
     /// Inclusive numeric range (for integer and double parameters).
     pub range: Option<(f64, f64)>,
     /// Read-only parameters are set at start-up only (robot structure, sensor frames).
@@ -51,67 +69,47 @@ pub struct ParamDescriptor {
     pub description: &'static str,
 }
 
-/// Why a parameter value was refused.
+/// Why a setting was refused: its key and the reason.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{name}: {reason}")]
-pub struct ParamError {
-    pub name: String,
+#[non_exhaustive]
+#[error("{key}: {reason}")]
+pub struct ConfigError {
+    pub key: String,
     pub reason: String,
 }
 
-impl ParamError {
-    pub fn new(name: impl Into<String>, reason: impl Into<String>) -> Self {
+impl ConfigError {
+    pub fn new(key: impl Into<String>, reason: impl Into<String>) -> Self {
         Self {
-            name: name.into(),
+            key: key.into(),
             reason: reason.into(),
         }
     }
 }
 
-/// A parameter file that cannot be used.
-#[derive(Debug, thiserror::Error)]
-pub enum LoadError {
-    #[error("{file}: cannot read: {source}")]
-    Io {
-        file: String,
-        source: std::io::Error,
-    },
-    /// Not a ROS 2 parameter file (names the file, line, column and key).
-    #[error("{0}")]
-    File(ParamsFileError),
-    #[error("{file}: no parameters for node {node} (no `{node}: ros__parameters:` or `/**: ros__parameters:` section)")]
-    NoSection { file: String, node: String },
-    #[error("{file}: {key}: {reason}")]
-    Value {
-        file: String,
-        key: String,
-        reason: String,
-    },
-}
-
-trait ParamType: Sized {
-    const KIND: ParamKind;
-    fn to_value(&self) -> ParamValue;
-    fn from_value(v: &ParamValue) -> Result<Self, String>;
+trait Setting: Sized {
+    const KIND: ValueKind;
+    fn to_value(&self) -> Value;
+    fn from_value(v: &Value) -> Result<Self, String>;
     fn as_number(&self) -> Option<f64> {
         None
     }
 }
 
-fn type_mismatch(expected: ParamKind, v: &ParamValue) -> String {
+fn type_mismatch(expected: ValueKind, v: &Value) -> String {
     format!("expected a {}, got {v}", expected.name())
 }
 
-impl ParamType for f64 {
-    const KIND: ParamKind = ParamKind::Double;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::Double(*self)
+impl Setting for f64 {
+    const KIND: ValueKind = ValueKind::Double;
+    fn to_value(&self) -> Value {
+        Value::Double(*self)
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         // As rclcpp: the type must match, an integer is not taken for a double.
         let x = match v {
-            ParamValue::Double(d) => *d,
-            ParamValue::Integer(i) => {
+            Value::Double(d) => *d,
+            Value::Integer(i) => {
                 return Err(format!(
                     "expected a double, got the integer {i} (write {i}.0 for a double)"
                 ))
@@ -129,14 +127,14 @@ impl ParamType for f64 {
     }
 }
 
-impl ParamType for u32 {
-    const KIND: ParamKind = ParamKind::Integer;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::Integer(i64::from(*self))
+impl Setting for u32 {
+    const KIND: ValueKind = ValueKind::Integer;
+    fn to_value(&self) -> Value {
+        Value::Integer(i64::from(*self))
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         match v {
-            ParamValue::Integer(i) => {
+            Value::Integer(i) => {
                 u32::try_from(*i).map_err(|_| format!("{i} is not a non-negative 32-bit integer"))
             }
             _ => Err(type_mismatch(Self::KIND, v)),
@@ -147,55 +145,55 @@ impl ParamType for u32 {
     }
 }
 
-impl ParamType for bool {
-    const KIND: ParamKind = ParamKind::Bool;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::Bool(*self)
+impl Setting for bool {
+    const KIND: ValueKind = ValueKind::Bool;
+    fn to_value(&self) -> Value {
+        Value::Bool(*self)
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         match v {
-            ParamValue::Bool(b) => Ok(*b),
+            Value::Bool(b) => Ok(*b),
             _ => Err(type_mismatch(Self::KIND, v)),
         }
     }
 }
 
-impl ParamType for String {
-    const KIND: ParamKind = ParamKind::String;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::String(self.clone())
+impl Setting for String {
+    const KIND: ValueKind = ValueKind::String;
+    fn to_value(&self) -> Value {
+        Value::String(self.clone())
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         match v {
-            ParamValue::String(s) => Ok(s.clone()),
+            Value::String(s) => Ok(s.clone()),
             _ => Err(type_mismatch(Self::KIND, v)),
         }
     }
 }
 
-impl ParamType for Vec<String> {
-    const KIND: ParamKind = ParamKind::StringArray;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::StringArray(self.clone())
+impl Setting for Vec<String> {
+    const KIND: ValueKind = ValueKind::StringArray;
+    fn to_value(&self) -> Value {
+        Value::StringArray(self.clone())
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         match v {
-            ParamValue::StringArray(s) => Ok(s.clone()),
+            Value::StringArray(s) => Ok(s.clone()),
             _ => Err(type_mismatch(Self::KIND, v)),
         }
     }
 }
 
-impl ParamType for Side {
-    const KIND: ParamKind = ParamKind::String;
-    fn to_value(&self) -> ParamValue {
-        ParamValue::String(self.name().to_string())
+impl Setting for Side {
+    const KIND: ValueKind = ValueKind::String;
+    fn to_value(&self) -> Value {
+        Value::String(self.name().to_string())
     }
-    fn from_value(v: &ParamValue) -> Result<Self, String> {
+    fn from_value(v: &Value) -> Result<Self, String> {
         match v {
-            ParamValue::String(s) if s == "left" => Ok(Side::Left),
-            ParamValue::String(s) if s == "right" => Ok(Side::Right),
-            ParamValue::String(s) => Err(format!("{s:?} is neither \"left\" nor \"right\"")),
+            Value::String(s) if s == "left" => Ok(Side::Left),
+            Value::String(s) if s == "right" => Ok(Side::Right),
+            Value::String(s) => Err(format!("{s:?} is neither \"left\" nor \"right\"")),
             _ => Err(type_mismatch(Self::KIND, v)),
         }
     }
@@ -269,16 +267,6 @@ pub struct GaitParams {
     pub joint_limit_margin: f64,
 }
 
-impl GaitParams {
-    /// What planned motions keep away from.
-    pub fn planning_limits(&self) -> crate::robot::body::PlanningLimits {
-        crate::robot::body::PlanningLimits {
-            knee_bend_min: self.knee_bend_min,
-            joint_margin: self.joint_limit_margin,
-        }
-    }
-}
-
 /// Touchdown detection and terrain adaptation from the sole forces.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactParams {
@@ -328,16 +316,15 @@ pub struct Params {
     pub feedback: FeedbackParams,
     pub servo: ServoParams,
     pub command: CommandParams,
-    pub record_path: String,
 }
 
 macro_rules! param_table {
     ($( ($name:literal, [$($path:ident).+], $ty:ty, $range:expr, $ro:expr, $desc:literal) ),* $(,)?) => {
-        /// Every parameter of the node.
-        pub const DESCRIPTORS: &[ParamDescriptor] = &[
-            $( ParamDescriptor {
+        /// Every setting of the walker.
+        pub const DESCRIPTORS: &[Descriptor] = &[
+            $( Descriptor {
                 name: $name,
-                kind: <$ty as ParamType>::KIND,
+                kind: <$ty as Setting>::KIND,
                 range: $range,
                 read_only: $ro,
                 description: $desc,
@@ -345,43 +332,43 @@ macro_rules! param_table {
         ];
 
         impl Params {
-            /// The current value of a parameter, or None if there is no such parameter.
-            pub fn get(&self, name: &str) -> Option<ParamValue> {
+            /// The current value of a setting, or None if there is no such key.
+            pub fn get(&self, name: &str) -> Option<Value> {
                 match name {
-                    $( $name => Some(ParamType::to_value(&self.$($path).+)), )*
+                    $( $name => Some(Setting::to_value(&self.$($path).+)), )*
                     _ => None,
                 }
             }
 
-            /// Sets one parameter after checking its type and range. Cross-parameter checks are
+            /// Sets one value after checking its type and range. Cross-parameter checks are
             /// [`Params::validate`]'s job; on error nothing changes.
-            pub fn set(&mut self, name: &str, value: &ParamValue) -> Result<(), ParamError> {
+            pub fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
                 match name {
                     $( $name => {
-                        let v: $ty = <$ty as ParamType>::from_value(value)
-                            .map_err(|r| ParamError::new(name, r))?;
+                        let v: $ty = <$ty as Setting>::from_value(value)
+                            .map_err(|r| ConfigError::new(name, r))?;
                         let range: Option<(f64, f64)> = $range;
-                        check_range(name, ParamType::as_number(&v), range)?;
+                        check_range(name, Setting::as_number(&v), range)?;
                         self.$($path).+ = v;
                         Ok(())
                     } )*
-                    _ => Err(ParamError::new(name, "no such parameter")),
+                    _ => Err(ConfigError::new(name, "no such parameter")),
                 }
             }
         }
     };
 }
 
-fn check_range(name: &str, v: Option<f64>, range: Option<(f64, f64)>) -> Result<(), ParamError> {
+fn check_range(name: &str, v: Option<f64>, range: Option<(f64, f64)>) -> Result<(), ConfigError> {
     if let (Some(x), Some((lo, hi))) = (v, range) {
         if x < lo {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 name,
                 format!("{x} is below the minimum {lo}"),
             ));
         }
         if x > hi {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 name,
                 format!("{x} is above the maximum {hi}"),
             ));
@@ -483,86 +470,14 @@ param_table! {
      "start walking with gait.step_length without waiting for cmd_vel"),
     ("command.steps", [command.steps], u32, r(0.0, 1.0e9), false,
      "with walk_on_start: stop after this many steps (0: keep walking)"),
-    ("record_path", [record_path], String, None, true,
-     "write a rosbag2 (MCAP) recording of all topics to this path; empty: no recording"),
 }
 
 impl Params {
-    /// The bundled Dany Walker defaults.
-    pub fn bundled() -> Result<Params, LoadError> {
-        let mut p = Params::built_in();
-        p.apply_yaml(
-            BUNDLED_PARAMS,
-            "params/dany_walker.yaml (bundled)",
-            DEFAULT_NODE_FQN,
-        )?;
-        Ok(p)
-    }
-
-    /// Loads a ROS 2 parameter file on top of the bundled defaults, for the node
-    /// [`DEFAULT_NODE_FQN`]; a file with nothing for it is an error.
-    pub fn load_file(path: &Path) -> Result<Params, LoadError> {
-        let mut p = Params::bundled()?;
-        p.apply_file(path, DEFAULT_NODE_FQN)?;
-        Ok(p)
-    }
-
-    /// Applies a ROS 2 parameter file (`<node>: ros__parameters: {...}`, `/**` and the other
-    /// wildcards of rcl) on top of `self`, for the node with fully qualified name `fqn`.
-    /// Nothing changes on error.
-    pub fn apply_file(&mut self, path: &Path, fqn: &str) -> Result<(), LoadError> {
-        let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| LoadError::Io {
-            file: file.clone(),
-            source,
-        })?;
-        self.apply_yaml(&text, &file, fqn)
-    }
-
-    fn apply_yaml(&mut self, text: &str, file: &str, fqn: &str) -> Result<(), LoadError> {
-        let overrides = parse_params_yaml(text, file).map_err(LoadError::File)?;
-        let addressed = overrides.nodes.iter().any(|n| {
-            n.node == "/**" || n.node == fqn || crate::ros_args::node_key_matches(&n.node, fqn)
-        });
-        let entries = overrides.for_node(fqn);
-        if !addressed {
-            return Err(LoadError::NoSection {
-                file: file.to_string(),
-                node: fqn.to_string(),
-            });
-        }
-        self.apply_all(&entries, file)
-    }
-
-    /// Applies (name, value) pairs, then the cross-checks; `origin` names where they came from
-    /// in errors. Nothing changes on error.
-    pub fn apply_all(
-        &mut self,
-        entries: &[(String, ParamValue)],
-        origin: &str,
-    ) -> Result<(), LoadError> {
-        let mut next = self.clone();
-        for (key, value) in entries {
-            next.set(key, value).map_err(|e| LoadError::Value {
-                file: origin.to_string(),
-                key: key.clone(),
-                reason: e.reason,
-            })?;
-        }
-        next.validate().map_err(|e| LoadError::Value {
-            file: origin.to_string(),
-            key: e.name,
-            reason: e.reason,
-        })?;
-        *self = next;
-        Ok(())
-    }
-
     /// Checks between parameters that need no robot model.
-    pub fn validate(&self) -> Result<(), ParamError> {
+    pub fn validate(&self) -> Result<(), ConfigError> {
         let c = &self.contact;
         if c.release_force >= c.touchdown_force {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 "contact.release_force",
                 format!(
                     "{} must be below contact.touchdown_force ({}) for the hysteresis",
@@ -575,7 +490,7 @@ impl Params {
             ("robot.right_leg_joints", &self.robot.right_leg_joints),
         ] {
             if list.len() != 5 {
-                return Err(ParamError::new(
+                return Err(ConfigError::new(
                     name,
                     format!("needs exactly 5 joints (hip roll, hip pitch, knee, ankle pitch, ankle roll), got {}", list.len()),
                 ));
@@ -585,12 +500,12 @@ impl Params {
             ("sensors.left_frames", &self.sensors.left_frames),
             ("sensors.right_frames", &self.sensors.right_frames),
         ] {
-            if list.is_empty() || list.len() > crate::zmp::MAX_SENSORS {
-                return Err(ParamError::new(
+            if list.is_empty() || list.len() > MAX_SENSORS {
+                return Err(ConfigError::new(
                     name,
                     format!(
                         "needs 1 to {} sensor frames, got {}",
-                        crate::zmp::MAX_SENSORS,
+                        MAX_SENSORS,
                         list.len()
                     ),
                 ));
@@ -598,7 +513,7 @@ impl Params {
         }
         let g = &self.gait;
         if g.step_length.abs() > self.command.max_step_length + 1e-12 {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 "gait.step_length",
                 format!(
                     "|{}| exceeds command.max_step_length ({})",
@@ -607,7 +522,7 @@ impl Params {
             ));
         }
         if g.lateral_step.abs() > self.command.max_lateral_step + 1e-12 {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 "gait.lateral_step",
                 format!(
                     "|{}| exceeds command.max_lateral_step ({})",
@@ -617,7 +532,7 @@ impl Params {
         }
         let window = f64::from(self.control.window_points) / self.control.rate_hz;
         if window > 2.0 {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 "control.window_points",
                 format!(
                     "{} points at {} Hz look {window:.2} s ahead; at most 2 s",
@@ -628,9 +543,10 @@ impl Params {
         Ok(())
     }
 
-    /// The parameter values before any file is read: only used as the base the bundled file is
-    /// applied to, so that every key of the bundled file is checked like any other file.
-    fn built_in() -> Params {
+    /// The values before any file is read: the base a parameter file is applied to (the
+    /// node's bundled file sets every key), not a configuration for any robot: the leg joints
+    /// and sensor frames are empty.
+    pub fn built_in() -> Params {
         let s = |v: &str| v.to_string();
         Params {
             robot: RobotParams {
@@ -691,7 +607,6 @@ impl Params {
                 walk_on_start: false,
                 steps: 0,
             },
-            record_path: String::new(),
         }
     }
 
@@ -706,57 +621,21 @@ impl Params {
     }
 }
 
-/// A parameter value as it is written in a ROS 2 parameter file.
-pub fn value_to_yaml(v: &ParamValue) -> String {
-    fn q(s: &str) -> String {
-        // Double-quoted YAML scalar: always read back as a string.
-        let mut out = String::with_capacity(s.len() + 2);
-        out.push('"');
-        for c in s.chars() {
-            match c {
-                '"' => out.push_str("\\\""),
-                '\\' => out.push_str("\\\\"),
-                '\n' => out.push_str("\\n"),
-                '\r' => out.push_str("\\r"),
-                '\t' => out.push_str("\\t"),
-                // other control characters: YAML folds or refuses them raw
-                c if c.is_control() => out.push_str(&format!("\\u{:04x}", c as u32)),
-                c => out.push(c),
-            }
-        }
-        out.push('"');
-        out
-    }
-    let list = |items: Vec<String>| format!("[{}]", items.join(", "));
-    match v {
-        ParamValue::Bool(b) => b.to_string(),
-        ParamValue::Integer(i) => i.to_string(),
-        ParamValue::Double(d) => format!("{d:?}"),
-        ParamValue::String(s) => q(s),
-        ParamValue::BoolArray(a) => list(a.iter().map(|b| b.to_string()).collect()),
-        ParamValue::IntegerArray(a) => list(a.iter().map(|i| i.to_string()).collect()),
-        ParamValue::DoubleArray(a) => list(a.iter().map(|d| format!("{d:?}")).collect()),
-        ParamValue::StringArray(a) => list(a.iter().map(|s| q(s)).collect()),
-    }
+/// Looks up a descriptor by key.
+pub fn descriptor(key: &str) -> Option<&'static Descriptor> {
+    DESCRIPTORS.iter().find(|d| d.name == key)
 }
 
 impl Params {
-    /// Every parameter as a ROS 2 parameter file for the node `fqn` (one dotted name per
-    /// line), which [`Params::apply_file`] reads back to the same values.
-    pub fn to_yaml(&self, fqn: &str) -> String {
-        let mut s = format!("{fqn}:\n  ros__parameters:\n");
-        for d in DESCRIPTORS {
-            if let Some(v) = self.get(d.name) {
-                s.push_str(&format!("    {}: {}\n", d.name, value_to_yaml(&v)));
-            }
-        }
-        s
+    /// The first read-only setting (robot structure, sensor frames) that differs between `self`
+    /// and `other`: those are fixed once the walker is built from the robot model.
+    pub fn read_only_change(&self, other: &Params) -> Option<&'static str> {
+        DESCRIPTORS
+            .iter()
+            .filter(|d| d.read_only)
+            .find(|d| self.get(d.name) != other.get(d.name))
+            .map(|d| d.name)
     }
-}
-
-/// Looks up a descriptor by name.
-pub fn descriptor(name: &str) -> Option<&'static ParamDescriptor> {
-    DESCRIPTORS.iter().find(|d| d.name == name)
 }
 
 #[cfg(test)]
@@ -764,137 +643,36 @@ mod tests {
     use super::*;
 
     #[test]
-    fn bundled_defaults_load_and_cover_every_parameter() {
-        let p = Params::bundled().expect("bundled params load");
-        let entries = parse_params_yaml(BUNDLED_PARAMS, "bundled")
-            .expect("parse")
-            .for_node(DEFAULT_NODE_FQN);
-        for d in DESCRIPTORS {
-            assert!(
-                entries.iter().any(|(k, _)| k == d.name),
-                "bundled file lacks {}",
-                d.name
-            );
-            assert!(p.get(d.name).is_some());
-        }
-        assert_eq!(p.robot.left_leg_joints.len(), 5);
-    }
-
-    #[test]
     fn set_refuses_out_of_range_and_keeps_old_value() {
-        let mut p = Params::bundled().expect("bundled");
+        let mut p = crate::testing::bundled_params().expect("bundled");
         let before = p.clone();
         let e = p
-            .set("gait.single_support_duration", &ParamValue::Double(0.01))
+            .set("gait.single_support_duration", &Value::Double(0.01))
             .unwrap_err();
         assert!(e.reason.contains("below the minimum"), "{e}");
         let e = p
-            .set("control.rate_hz", &ParamValue::String("fast".into()))
+            .set("control.rate_hz", &Value::String("fast".into()))
             .unwrap_err();
         assert!(e.reason.contains("expected a double"), "{e}");
         let e = p
-            .set("gait.hip_height", &ParamValue::Double(f64::NAN))
+            .set("gait.hip_height", &Value::Double(f64::NAN))
             .unwrap_err();
         assert!(e.reason.contains("finite"), "{e}");
-        assert!(p.set("no.such", &ParamValue::Bool(true)).is_err());
+        assert!(p.set("no.such", &Value::Bool(true)).is_err());
         assert_eq!(p, before);
         let e = p
-            .set("gait.single_support_duration", &ParamValue::Integer(3))
+            .set("gait.single_support_duration", &Value::Integer(3))
             .unwrap_err();
         assert!(e.reason.contains("write 3.0 for a double"), "{e}");
     }
 
     #[test]
-    fn file_errors_name_file_key_and_reason() {
-        let text = "pta_walker:\n  ros__parameters:\n    gait:\n      tv_ratio: 1.5\n";
-        let mut p = Params::bundled().expect("bundled");
-        let e = p
-            .apply_yaml(text, "x.yaml", DEFAULT_NODE_FQN)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("x.yaml") && e.contains("gait.tv_ratio") && e.contains("above the maximum"),
-            "{e}"
-        );
-        let e = p
-            .apply_yaml(
-                "pta_walker:\n  ros__parameters:\n    gait.bogus: 1\n",
-                "y.yaml",
-                DEFAULT_NODE_FQN,
-            )
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("y.yaml") && e.contains("gait.bogus") && e.contains("no such parameter"),
-            "{e}"
-        );
-        let e = p
-            .apply_yaml(
-                "other_node:\n  ros__parameters: {}\n",
-                "z.yaml",
-                DEFAULT_NODE_FQN,
-            )
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("z.yaml") && e.contains("no parameters for node /pta_walker"),
-            "{e}"
-        );
-        let e = p
-            .apply_yaml("pta_walker: [", "s.yaml", DEFAULT_NODE_FQN)
-            .unwrap_err()
-            .to_string();
-        assert!(
-            e.contains("s.yaml:") && e.contains("YAML syntax error"),
-            "{e}"
-        );
-    }
-
-    #[test]
-    fn an_empty_section_for_the_node_is_no_error() {
-        let mut p = Params::bundled().expect("bundled");
-        let before = p.clone();
-        p.apply_yaml("/**:\n  ros__parameters: {}\n", "e.yaml", DEFAULT_NODE_FQN)
-            .expect("nothing to change");
-        assert_eq!(p, before);
-    }
-
-    #[test]
-    fn wildcard_and_namespaced_sections_apply() {
-        let text = "/**:\n  ros__parameters:\n    control.rate_hz: 500.0\n/robots/walker:\n  ros__parameters:\n    control:\n      window_points: 7\n";
-        let mut p = Params::bundled().expect("bundled");
-        p.apply_yaml(text, "w.yaml", "/robots/walker")
-            .expect("apply");
-        assert_eq!(p.control.rate_hz, 500.0);
-        assert_eq!(p.control.window_points, 7);
-    }
-
-    #[test]
-    fn yaml_dump_reads_back_to_the_same_values() {
-        let mut p = Params::bundled().expect("bundled");
-        p.set("gait.step_length", &ParamValue::Double(-0.0625))
-            .expect("set");
-        p.set(
-            "robot.urdf_path",
-            &ParamValue::String("/a \"quoted\" path\\x\r\t\u{1}end".into()),
-        )
-        .expect("set");
-        p.set("command.steps", &ParamValue::Integer(7))
-            .expect("set");
-        let text = p.to_yaml("/ns/walker");
-        let mut q = Params::bundled().expect("bundled");
-        q.apply_yaml(&text, "dump", "/ns/walker")
-            .expect("reads back");
-        assert_eq!(p, q, "{text}");
-    }
-
-    #[test]
     fn cross_checks() {
-        let mut p = Params::bundled().expect("bundled");
+        let mut p = crate::testing::bundled_params().expect("bundled");
         p.contact.release_force = p.contact.touchdown_force;
-        assert_eq!(p.validate().unwrap_err().name, "contact.release_force");
-        let mut p = Params::bundled().expect("bundled");
+        assert_eq!(p.validate().unwrap_err().key, "contact.release_force");
+        let mut p = crate::testing::bundled_params().expect("bundled");
         p.robot.left_leg_joints.pop();
-        assert_eq!(p.validate().unwrap_err().name, "robot.left_leg_joints");
+        assert_eq!(p.validate().unwrap_err().key, "robot.left_leg_joints");
     }
 }

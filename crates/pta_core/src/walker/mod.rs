@@ -21,13 +21,14 @@
 pub mod optimize;
 pub mod timeline;
 
+use crate::config::MAX_SENSORS;
+use crate::config::{ConfigError, Params};
 use crate::frames::{Side, Support};
 use crate::gait::hermite::{Cubic, Sample};
 use crate::gait::planner::{self, StepCommand, StepStart};
 use crate::gait::trajectory::{CartesianTargets, Motion, PhaseKind, Traj3};
-use crate::params::{ParamError, Params};
 use crate::robot::{BodyError, JointTargets, Kinematics, PointMotion, RobotModel};
-use crate::zmp::{model_zmp, CopAccumulator, Xy, MAX_SENSORS};
+use crate::zmp::{model_zmp, CopAccumulator, Xy};
 use optimize::{point_motion, support_of, DesignSearch, StepReport};
 use std::sync::Arc;
 use timeline::{Scheduled, Timeline};
@@ -218,7 +219,7 @@ const SEARCH_EVALUATION_COST: f64 = 25e-6;
 impl Walker {
     /// A walker standing at the start pose at time `t`: feet below the hips on the ground,
     /// hip at the walking height. Fails if the parameters do not suit the robot.
-    pub fn new(model: Arc<RobotModel>, params: Params, t: f64) -> Result<Walker, ParamError> {
+    pub fn new(model: Arc<RobotModel>, params: Params, t: f64) -> Result<Walker, ConfigError> {
         check_params(&model, &params)?;
         let feet = start_feet(&model);
         let hip = planner::rest_pose(&params.gait, feet);
@@ -302,10 +303,10 @@ impl Walker {
     /// Checks and schedules new parameters. Control, sensor, contact and feedback parameters
     /// take effect at the next tick; gait and command parameters at the next step boundary (at
     /// once when standing). On error nothing changes.
-    pub fn set_params(&mut self, new: Params) -> Result<(), ParamError> {
-        for d in crate::params::DESCRIPTORS.iter().filter(|d| d.read_only) {
+    pub fn set_params(&mut self, new: Params) -> Result<(), ConfigError> {
+        for d in crate::config::DESCRIPTORS.iter().filter(|d| d.read_only) {
             if new.get(d.name) != self.params.get(d.name) {
-                return Err(ParamError::new(
+                return Err(ConfigError::new(
                     d.name,
                     "is read-only while the node runs (restart with the new value)",
                 ));
@@ -319,7 +320,7 @@ impl Walker {
     /// [`Walker::set_params`] for a set that has passed [`check_params`] against this
     /// walker's model already (the node's parameter validator does that outside the control
     /// thread, where the check's planning costs nothing).
-    pub(crate) fn set_params_checked(&mut self, new: Params) {
+    pub fn set_params_checked(&mut self, new: Params) {
         self.params.control = new.control.clone();
         self.params.sensors = new.sensors.clone();
         self.params.contact = new.contact.clone();
@@ -1111,7 +1112,7 @@ fn start_feet(model: &RobotModel) -> [crate::frames::Point3<crate::frames::Odom>
 /// Checks parameters against the robot: the model-free checks, the sensor counts, the stand
 /// pose, and a walk at the largest allowed steps (forward, backward and sideways), planned by
 /// the optimiser exactly as the walker would plan it and sampled within the URDF's limits.
-pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamError> {
+pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ConfigError> {
     params.validate()?;
     for (side, frames, name) in [
         (
@@ -1126,7 +1127,7 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamErro
         ),
     ] {
         if frames.len() != model.leg(side).sensors.len() {
-            return Err(ParamError::new(
+            return Err(ConfigError::new(
                 name,
                 format!(
                     "{} frames, but the model was built with {}",
@@ -1148,7 +1149,7 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamErro
         ..PointMotion::default()
     });
     model.solve_legs(&base, &soles).map_err(|e| {
-        ParamError::new(
+        ConfigError::new(
             "gait.hip_height",
             format!("{} m: the stand pose is not possible: {e}", g.hip_height),
         )
@@ -1192,7 +1193,7 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ParamErro
             continue;
         }
         check_walk(model, params, &mut kin, cmd, separation).map_err(|(t, e)| {
-            ParamError::new(
+            ConfigError::new(
                 name,
                 format!(
                     "with these gait parameters, a walk with steps of {:.3} m forward and {:.3} m sideways (the largest {name} allows) is not possible: {t:.2} s after its start {e}",

@@ -9,7 +9,7 @@ pub mod leg;
 pub mod model;
 pub mod statics;
 
-pub use body::{BodyError, JointTargets, DRIVEN_JOINTS};
+pub use body::{BodyError, JointTargets, PlanningLimits, DRIVEN_JOINTS};
 pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame, PointMotion};
 pub use leg::{LegGeometry, LegIkError, LegJoints};
-pub use model::{JointInfo, Leg, ModelError, RobotModel, SoleRect, BUNDLED_URDF};
+pub use model::{JointInfo, Leg, ModelError, RobotModel, SoleRect};

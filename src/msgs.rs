@@ -437,3 +437,45 @@ mod tests {
         assert!(from_wire_bytes::<FootPressure>(&b[..3]).is_err());
     }
 }
+
+/// The .msg texts of this project's own interface package (`msg/`), for recording.
+pub const PTA_WALKER_MSGS: &[(&str, &str)] = &[
+    (
+        "pta_walker_msgs/msg/FootPressure",
+        include_str!("../msg/msg/FootPressure.msg"),
+    ),
+    (
+        "pta_walker_msgs/msg/WalkState",
+        include_str!("../msg/msg/WalkState.msg"),
+    ),
+];
+
+/// The definitions a bag of the node needs: the standard ones and [`PTA_WALKER_MSGS`].
+pub fn type_registry() -> rosbag2_mcap::TypeRegistry {
+    let mut reg = rosbag2_mcap::TypeRegistry::builtin();
+    for (name, text) in PTA_WALKER_MSGS {
+        // Compiled-in texts that the unit test below parses: adding them cannot fail.
+        let _ = reg.add(name, text);
+    }
+    reg
+}
+
+/// Bag options with [`type_registry`], the defaults otherwise.
+pub fn bag_options() -> rosbag2_mcap::BagOptions {
+    rosbag2_mcap::BagOptions {
+        registry: type_registry(),
+        ..rosbag2_mcap::BagOptions::default()
+    }
+}
+
+#[cfg(test)]
+mod registry_tests {
+    #[test]
+    fn the_projects_definitions_parse() {
+        let mut reg = rosbag2_mcap::TypeRegistry::builtin();
+        for (name, text) in super::PTA_WALKER_MSGS {
+            reg.add(name, text).expect("parses");
+            assert!(reg.type_hash(name).expect("hash").starts_with("RIHS01_"));
+        }
+    }
+}

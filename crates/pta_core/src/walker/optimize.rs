@@ -10,9 +10,9 @@
 //! sample of a candidate is put through the leg IK and the URDF limits: a candidate that leaves
 //! them is infeasible. Deterministic, bounded number of evaluations, no allocation.
 
+use crate::config::GaitParams;
 use crate::gait::planner::{plan_step, DesignBounds, StepCommand, StepDesign, StepStart};
 use crate::gait::trajectory::Phase;
-use crate::params::GaitParams;
 use crate::robot::{BodyError, Kinematics, PointMotion, RobotModel};
 use crate::zmp::{model_zmp, Polygon};
 use crate::Support;
@@ -142,9 +142,6 @@ impl DesignSearch {
     }
     pub fn is_done(&self) -> bool {
         self.stage == Stage::Done
-    }
-    pub fn evaluations(&self) -> usize {
-        self.evaluations
     }
 
     /// Spends at most `budget` evaluations; true when the search is complete.
@@ -318,7 +315,7 @@ pub fn sample_margins(
     kin: &mut Kinematics,
     phase: &Phase,
     t: f64,
-    limits: &crate::robot::body::PlanningLimits,
+    limits: &crate::robot::PlanningLimits,
 ) -> Result<Margins, BodyError> {
     let c = phase.eval(t);
     let hip = point_motion(&c.hip);

@@ -3,14 +3,11 @@
 //! and force-sensor geometry. Nothing about a particular robot is written here.
 
 use super::leg::LegGeometry;
+use crate::config::Params;
 use crate::frames::{Side, Sole};
-use crate::params::Params;
 use nalgebra::{Rotation3, Vector3};
 use std::path::Path;
 use std::sync::Arc;
-
-/// The bundled Dany Walker URDF, compiled in.
-pub const BUNDLED_URDF: &str = include_str!("../../urdf/dany_walker.urdf");
 
 /// Geometric tolerance for the structural checks of the legs [m].
 const GEOMETRY_TOL: f64 = 1e-6;
@@ -156,15 +153,6 @@ pub struct RobotModel {
 }
 
 impl RobotModel {
-    /// Loads the URDF named by `robot.urdf_path` (the bundled Dany Walker when empty).
-    pub fn from_params(params: &Params) -> Result<RobotModel, ModelError> {
-        if params.robot.urdf_path.is_empty() {
-            Self::from_urdf_str(BUNDLED_URDF, "urdf/dany_walker.urdf (bundled)", params)
-        } else {
-            Self::from_urdf_file(Path::new(&params.robot.urdf_path), params)
-        }
-    }
-
     pub fn from_urdf_file(path: &Path, params: &Params) -> Result<RobotModel, ModelError> {
         let file = path.display().to_string();
         let text = std::fs::read_to_string(path).map_err(|source| ModelError::Io {

@@ -290,7 +290,6 @@ pub fn check_limits(model: &RobotModel, q: &[f64], qd: &[f64]) -> Result<(), Lim
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::params::Params;
 
     #[test]
     fn closed_form_axis_rotations_match_the_general_one() {
@@ -313,8 +312,8 @@ mod tests {
 
     #[test]
     fn dynamics_only_frames_agree_with_the_full_ones() {
-        let p = Params::bundled().expect("params");
-        let m = RobotModel::from_params(&p).expect("model");
+        let p = crate::testing::bundled_params().expect("params");
+        let m = crate::testing::bundled_model(&p).expect("model");
         let base = PointMotion {
             p: Vector3::new(0.01, -0.02, 0.2),
             v: Vector3::new(0.1, 0.0, -0.02),

@@ -4,6 +4,7 @@
 use super::kinematics::{check_limits, LimitError, PointMotion};
 use super::leg::LegIkError;
 use super::model::RobotModel;
+use crate::config::GaitParams;
 use crate::frames::Side;
 
 /// Number of driven joints: two legs of five.
@@ -48,6 +49,16 @@ pub struct PlanningLimits {
     pub knee_bend_min: f64,
     /// Headroom inside every joint's position limits [rad].
     pub joint_margin: f64,
+}
+
+impl GaitParams {
+    /// What planned motions keep away from.
+    pub fn planning_limits(&self) -> PlanningLimits {
+        PlanningLimits {
+            knee_bend_min: self.knee_bend_min,
+            joint_margin: self.joint_limit_margin,
+        }
+    }
 }
 
 impl RobotModel {

@@ -13,6 +13,9 @@ use std::fmt;
 use std::marker::PhantomData;
 use std::ops::{Add, Sub};
 
+/// Standard gravity [m/s^2], along -z of [`Odom`].
+pub const GRAVITY: f64 = 9.80665;
+
 /// The world frame: fixed at the start pose, on the ground.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Odom;

@@ -1,4 +1,4 @@
-//! rosbag2 (MCAP) recording.
+//! rosbag2 bags in MCAP: writing (off the caller's thread), reading, recovery.
 //!
 //! A bag is what `ros2 bag record -s mcap -o DIR` writes: a directory `DIR` with
 //! `DIR_0.mcap` and, once finished, `metadata.yaml`. The MCAP file has the `ros2` profile, one
@@ -19,8 +19,8 @@
 //! ([`Compression::None`] gives the same).
 //!
 //! ```no_run
-//! use pta_walker::record::{BagOptions, BagWriter, QosProfile, Recorder, TopicSpec};
-//! # fn main() -> Result<(), pta_walker::record::RecordError> {
+//! use rosbag2_mcap::{BagOptions, BagWriter, QosProfile, Recorder, TopicSpec};
+//! # fn main() -> Result<(), rosbag2_mcap::RecordError> {
 //! let mut bag = BagWriter::create("walk_bag", BagOptions::default())?;
 //! let zmp = bag.add_topic(TopicSpec::new(
 //!     "/walker/zmp",

@@ -1,11 +1,10 @@
-//! Message definitions as data: the .msg texts of every type the node records, the
+//! Message definitions as data: the .msg texts of the standard types a bag records, the
 //! `ros2msg` schema text rosbag2 stores for a type, and the RIHS01 type hash (REP 2011)
 //! computed from the same texts.
 //!
 //! The standard definitions are the files the ROS 2 Kilted interface packages install under
-//! `share/<pkg>/msg/` (copied byte for byte into `src/record/interfaces/`, see the README
-//! there); the project's own `pta_walker_msgs` definitions are included from `msg/msg/` at
-//! build time so they never drift.
+//! `share/<pkg>/msg/` (copied byte for byte into `interfaces/`, see the README
+//! there); other packages' definitions are added to a [`TypeRegistry`] by their users.
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -45,14 +44,6 @@ pub const BUILTIN_DEFINITIONS: &[MsgDefinition] = &[
     std_def!("diagnostic_msgs", "KeyValue"),
     std_def!("rosgraph_msgs", "Clock"),
     std_def!("sensor_msgs", "JointState"),
-    MsgDefinition {
-        type_name: "pta_walker_msgs/msg/FootPressure",
-        text: include_str!("../../msg/msg/FootPressure.msg"),
-    },
-    MsgDefinition {
-        type_name: "pta_walker_msgs/msg/WalkState",
-        text: include_str!("../../msg/msg/WalkState.msg"),
-    },
 ];
 
 /// Where the standard definitions came from (see `interfaces/README.md`).
@@ -395,24 +386,7 @@ fn nested_names(fields: &[Field]) -> Vec<String> {
 
 /// JSON string literal, ASCII only (as Python's json.dumps with ensure_ascii).
 fn json_str(out: &mut String, s: &str) {
-    out.push('"');
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
-            '\r' => out.push_str("\\r"),
-            '\t' => out.push_str("\\t"),
-            c if (c as u32) < 0x20 || (c as u32) > 0x7e => {
-                let mut buf = [0u16; 2];
-                for unit in c.encode_utf16(&mut buf) {
-                    out.push_str(&format!("\\u{unit:04x}"));
-                }
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
+    ros_args::quote_into(out, s, true);
 }
 
 fn individual_json(out: &mut String, type_name: &str, fields: &[Field]) {

@@ -1,0 +1,45 @@
+//! The walking core of pta_walker: walking trajectories for small bipeds after Cuevas, Zaldivar,
+//! Perez-Cisneros and Ramirez, "Polynomial Trajectory Algorithm for a Biped Robot".
+//!
+//! Pure and deterministic: time and inputs are arguments; nothing here reads a clock, sleeps,
+//! touches a socket or knows ROS. What each part holds (dependencies point down the list):
+//! * frames: coordinate frames in the types (`Point3<Odom>`, ...), sides and support.
+//! * config: the walker's typed configuration ([`Params`]) and its model-free checks.
+//! * robot: the model built from a URDF: chains, limits, masses, soles and sensors; forward
+//!   kinematics, closed-form 5-DOF leg IK, static joint torques.
+//! * zmp: model ZMP (Eq. 2-3), centre of pressure, support polygon and stability margin.
+//! * gait: Hermite segments (Eq. 8-12), the PTA phases (Eq. 13-23), the step sequence.
+//! * walker: the per-tick controller ([`Walker`]) and the model-based parameter check
+//!   ([`check_params`]).
+#![doc = ""]
+#![doc = include_str!("../README.md")]
+
+mod config;
+mod frames;
+mod gait;
+mod robot;
+#[cfg(test)]
+mod testing;
+mod walker;
+mod zmp;
+
+pub use config::{
+    descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor,
+    FeedbackParams, GaitParams, Params, RobotParams, SensorParams, ServoParams, Value, ValueKind,
+    DESCRIPTORS, MAX_SENSORS,
+};
+pub use frames::{Base, Odom, Point3, Side, Sole, Support, Vector, GRAVITY};
+pub use gait::hermite::{Cubic, Sample};
+pub use gait::planner::{self, StepCommand, StepStart};
+pub use gait::trajectory::{CartesianTargets, Motion, Phase, PhaseKind, Traj3};
+pub use robot::{
+    check_limits, BodyError, JointInfo, JointTargets, Kinematics, Leg, LegGeometry, LegIkError,
+    LegJoints, LimitError, LinkFrame, ModelError, PlanningLimits, PointMotion, RobotModel,
+    SoleRect, DRIVEN_JOINTS,
+};
+pub use walker::optimize::{optimise, point_motion, StepReport};
+pub use walker::timeline::{Scheduled, Timeline};
+pub use walker::{
+    check_params, Counters, Event, PressureReject, Setpoint, Status, Touchdown, Walker,
+};
+pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, Xy, MAX_VERTICES};

@@ -1,0 +1,83 @@
+//! What the runtime and a controller exchange each tick: the inputs taken since the last tick,
+//! the tick's time, and what to publish. Pure data and a trait: no DDS, no clock.
+
+use crate::bridge::param_table::ParamSet;
+use crate::msgs::{
+    DiagnosticStatus, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
+};
+use ros_args::ParamValue;
+use std::time::Duration;
+
+/// An input: the samples taken this tick, and the newest sample ever, with when it was taken
+/// (node time).
+#[derive(Debug, Clone)]
+pub struct Latest<T> {
+    pub msg: Option<T>,
+    /// Node time at which the newest sample was taken from DDS.
+    pub received_at: Option<Time>,
+    /// Samples taken this tick, oldest first (the buffer is reused from tick to tick).
+    pub batch: Vec<T>,
+    /// `batch.len()`.
+    pub new: usize,
+    pub total: u64,
+}
+
+impl<T> Default for Latest<T> {
+    fn default() -> Self {
+        Latest {
+            msg: None,
+            received_at: None,
+            batch: Vec::new(),
+            new: 0,
+            total: 0,
+        }
+    }
+}
+
+impl<T> Latest<T> {
+    /// Seconds since the newest sample, on the node's clock.
+    pub fn age(&self, now: Time) -> Option<f64> {
+        self.received_at
+            .map(|t| (now.to_nanos() - t.to_nanos()) as f64 * 1e-9)
+    }
+}
+
+/// Everything the controller may read in one tick.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    pub foot_left: Latest<FootPressure>,
+    pub foot_right: Latest<FootPressure>,
+    pub cmd_vel: Latest<Twist>,
+}
+
+/// The tick being run.
+#[derive(Debug, Clone, Copy)]
+pub struct TickInfo {
+    pub index: u64,
+    /// The tick's time (sim time or system time), on the control-period grid.
+    pub now: Time,
+    pub period: Duration,
+    /// Grid points skipped before this tick (the loop was late or the clock jumped).
+    pub missed: u64,
+}
+
+/// What one tick publishes (each optional).
+#[derive(Debug, Clone, Default)]
+pub struct Outputs {
+    pub trajectory: Option<JointTrajectory>,
+    pub state: Option<WalkState>,
+    pub zmp: Option<PointStamped>,
+}
+
+/// The per-tick logic. Pure: no I/O, time comes in as an argument.
+pub trait Controller {
+    fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs;
+
+    /// Accepted parameter changes (already validated), with the full new set.
+    fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
+
+    /// Extra diagnostics, published with the loop's own once a second.
+    fn diagnostics(&self, _now: Time) -> Vec<DiagnosticStatus> {
+        Vec::new()
+    }
+}
