@@ -8,7 +8,7 @@
 //! * [`Base`]: the robot's `base_link` (pelvis), kept upright and without yaw by the walker.
 //! * [`Sole`]: a sole frame (`l_sole` / `r_sole`): the middle of the sole, on its ground plane.
 
-use nalgebra::Vector3;
+use nalgebra::{Vector2 as RawVector2, Vector3};
 use std::fmt;
 use std::marker::PhantomData;
 use std::ops::{Add, Sub};
@@ -125,6 +125,97 @@ impl<F> Sub for Vector<F> {
     type Output = Vector<F>;
     fn sub(self, rhs: Self) -> Vector<F> {
         Vector::from_coords(self.coords - rhs.coords)
+    }
+}
+
+/// A point on the ground plane (x, y) of frame `F` (the ZMP, a centre of pressure).
+pub struct Point2<F> {
+    pub coords: RawVector2<f64>,
+    frame: PhantomData<F>,
+}
+
+/// A free vector on the ground plane (x, y) of frame `F` (an offset, a difference of points).
+pub struct Vector2<F> {
+    pub coords: RawVector2<f64>,
+    frame: PhantomData<F>,
+}
+
+macro_rules! framed_common_2d {
+    ($t:ident) => {
+        impl<F> $t<F> {
+            pub const fn new(x: f64, y: f64) -> Self {
+                Self {
+                    coords: RawVector2::new(x, y),
+                    frame: PhantomData,
+                }
+            }
+            /// From raw `[x, y]` coordinates in frame `F`.
+            pub const fn from_xy(xy: [f64; 2]) -> Self {
+                Self::new(xy[0], xy[1])
+            }
+            /// The raw `[x, y]` coordinates.
+            pub fn xy(&self) -> [f64; 2] {
+                [self.coords.x, self.coords.y]
+            }
+            pub fn x(&self) -> f64 {
+                self.coords.x
+            }
+            pub fn y(&self) -> f64 {
+                self.coords.y
+            }
+        }
+        impl<F> Clone for $t<F> {
+            fn clone(&self) -> Self {
+                *self
+            }
+        }
+        impl<F> Copy for $t<F> {}
+        impl<F> PartialEq for $t<F> {
+            fn eq(&self, other: &Self) -> bool {
+                self.coords == other.coords
+            }
+        }
+        impl<F> Default for $t<F> {
+            fn default() -> Self {
+                Self::new(0.0, 0.0)
+            }
+        }
+        impl<F> fmt::Debug for $t<F> {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(
+                    f,
+                    "{}<{}>({:.6}, {:.6})",
+                    stringify!($t),
+                    std::any::type_name::<F>()
+                        .rsplit("::")
+                        .next()
+                        .unwrap_or("?"),
+                    self.coords.x,
+                    self.coords.y
+                )
+            }
+        }
+    };
+}
+framed_common_2d!(Point2);
+framed_common_2d!(Vector2);
+
+impl<F> Sub for Point2<F> {
+    type Output = Vector2<F>;
+    fn sub(self, rhs: Self) -> Vector2<F> {
+        Vector2::new(self.coords.x - rhs.coords.x, self.coords.y - rhs.coords.y)
+    }
+}
+impl<F> Add<Vector2<F>> for Point2<F> {
+    type Output = Point2<F>;
+    fn add(self, rhs: Vector2<F>) -> Point2<F> {
+        Point2::new(self.coords.x + rhs.coords.x, self.coords.y + rhs.coords.y)
+    }
+}
+impl<F> Point3<F> {
+    /// The point's projection onto the ground plane (x, y) of the same frame.
+    pub fn xy(&self) -> Point2<F> {
+        Point2::new(self.coords.x, self.coords.y)
     }
 }
 

@@ -110,7 +110,7 @@ pub fn plan_walk(
                 [f[0].p.x(), f[0].p.y(), f[0].p.z()],
                 [f[1].p.x(), f[1].p.y(), f[1].p.z()],
             ],
-            zmp: s.zmp_model.unwrap_or([f64::NAN; 2]),
+            zmp: s.zmp_model.map_or([f64::NAN; 2], |z| z.xy()),
             margin: s.model_margin,
             q: s.joints.q,
         });

@@ -428,10 +428,10 @@ fn zmp_feedback_moves_the_hip_against_the_error_within_bounds() {
         sim.feed(&mut w, t);
         let s = w.tick(t);
         assert!(
-            s.feedback_offset[0].abs() <= bound + 1e-12
-                && s.feedback_offset[1].abs() <= bound + 1e-12
+            s.feedback_offset.x().abs() <= bound + 1e-12
+                && s.feedback_offset.y().abs() <= bound + 1e-12
         );
-        min_offset = min_offset.min(s.feedback_offset[0]);
+        min_offset = min_offset.min(s.feedback_offset.x());
         t += DT;
     }
     assert!(
@@ -445,7 +445,7 @@ fn zmp_feedback_moves_the_hip_against_the_error_within_bounds() {
         t += DT;
     }
     assert!(
-        w.status().feedback_offset[0].abs() < 1e-9,
+        w.status().feedback_offset.x().abs() < 1e-9,
         "offset {:?} live {}",
         w.status().feedback_offset,
         w.status().sensors_live

@@ -368,8 +368,12 @@ impl WalkerController {
             y: p.y(),
             z: p.z(),
         };
-        let xy = |z: Option<[f64; 2]>, height: f64| match z {
-            Some([x, y]) => Point { x, y, z: height },
+        let xy = |z: Option<crate::frames::Point2<crate::frames::Odom>>, height: f64| match z {
+            Some(p) => Point {
+                x: p.x(),
+                y: p.y(),
+                z: height,
+            },
             None => Point {
                 x: f64::NAN,
                 y: f64::NAN,
@@ -409,8 +413,8 @@ impl WalkerController {
                 left_foot_target: point(s.targets.feet[0].p),
                 right_foot_target: point(s.targets.feet[1].p),
                 hip_feedback_offset: Vector3 {
-                    x: s.feedback_offset[0],
-                    y: s.feedback_offset[1],
+                    x: s.feedback_offset.x(),
+                    y: s.feedback_offset.y(),
                     z: 0.0,
                 },
             }),

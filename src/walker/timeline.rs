@@ -1,5 +1,7 @@
 //! The phases planned so far, each with its absolute start time: the current one first, then
-//! what the walker has already planned beyond it (enough to fill the setpoint window).
+//! what the walker has already planned beyond it (enough to fill the setpoint window). This is
+//! the plan only: what the current phase has decided (a touchdown, a late descent) is the
+//! state of the walker's mode.
 
 use crate::gait::trajectory::{CartesianTargets, Phase};
 
@@ -11,24 +13,11 @@ pub const MAX_PHASES: usize = 4;
 pub struct Scheduled {
     pub t0: f64,
     pub phase: Phase,
-    /// Planned single-support duration before any late-touchdown extension.
-    pub nominal: f64,
-    /// A late touchdown extended this single support.
-    pub extended: bool,
-    /// How this single support ends is decided (a touchdown cut it, or its end was judged):
-    /// nothing more to decide, it ends at `end()`.
-    pub resolved: bool,
 }
 
 impl Scheduled {
     pub fn new(t0: f64, phase: Phase) -> Scheduled {
-        Scheduled {
-            t0,
-            phase,
-            nominal: phase.duration,
-            extended: false,
-            resolved: false,
-        }
+        Scheduled { t0, phase }
     }
     pub fn end(&self) -> f64 {
         self.t0 + self.phase.duration

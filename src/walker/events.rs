@@ -1,0 +1,60 @@
+//! What a tick reports besides its status: the events of the tick and the running counters.
+
+use crate::frames::{Side, Support};
+use crate::gait::trajectory::PhaseKind;
+
+/// How a swing ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Touchdown {
+    /// Contact before the planned end: higher ground; the swing ended there.
+    Early,
+    /// Contact at the planned end.
+    OnTime,
+    /// No contact at the planned end: the foot kept descending.
+    LateSearch,
+    /// Contact found while descending beyond the planned height.
+    Late,
+    /// The descent reached its bound without contact; the robot stops in double support.
+    NoContact,
+    /// Open loop: the phase ended on time, with no sensors to confirm it.
+    Timed,
+}
+
+/// What happened during a tick.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Event {
+    PhaseStarted {
+        kind: PhaseKind,
+        support: Support,
+        step: u32,
+    },
+    Touchdown {
+        side: Side,
+        kind: Touchdown,
+        /// Time into the single support.
+        at: f64,
+    },
+    SensorsLive(bool),
+    ParamsApplied,
+}
+
+/// Running totals, for diagnostics.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Counters {
+    pub ticks: u64,
+    pub steps: u64,
+    pub early_touchdowns: u64,
+    pub late_touchdowns: u64,
+    pub landings_without_contact: u64,
+    /// Setpoints with at least one joint clamped into its limits.
+    pub clamped_setpoints: u64,
+    /// Setpoints whose targets the legs could not reach (the previous setpoint was held).
+    pub unreachable_setpoints: u64,
+    pub rejected_wrong_length: u64,
+    pub rejected_not_finite: u64,
+    pub rejected_negative: u64,
+    pub accepted_pressure: u64,
+    /// Steps whose design search had to be finished inside one tick (a command or gait change
+    /// shortly before the step boundary).
+    pub synchronous_searches: u64,
+}

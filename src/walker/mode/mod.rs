@@ -1,0 +1,199 @@
+//! The walk's modes. Exactly one is active; it is the mode of the timeline's current phase, and
+//! holds what that phase needs to decide between ticks. A transition consumes the mode and
+//! returns the next one.
+//!
+//! ```text
+//! Standing ──(walk requested, first design found; the stand ends)──> Starting
+//! Starting ──> SingleSupport ──> DoubleSupport ──> SingleSupport ... ──> Stopping ──> Standing
+//! SingleSupport ──(early / on-time touchdown, no ground)──> SwingEnded
+//! SingleSupport ──(no contact at the planned end)──> LateDescent ──(touchdown, no ground)──> SwingEnded
+//! SwingEnded ──(the phase ends)──> DoubleSupport | Stopping
+//! ```
+//!
+//! New behaviours (re-placing a foot, a catch step, a safe stop) are new variants here with
+//! their own file, entered and left by transitions like these, not new flags.
+
+mod double_support;
+mod late_descent;
+mod single_support;
+mod standing;
+mod starting;
+mod stopping;
+mod swing;
+mod swing_ended;
+
+pub use double_support::DoubleSupport;
+pub use late_descent::LateDescent;
+pub use single_support::SingleSupport;
+pub use standing::Standing;
+pub use starting::Starting;
+pub use stopping::Stopping;
+pub use swing_ended::SwingEnded;
+
+use super::context::{TickContext, TickState};
+use super::events::Event;
+use super::timeline::{Scheduled, MAX_PHASES};
+use crate::frames::Support;
+use crate::gait::trajectory::PhaseKind;
+
+/// The walk's mode.
+#[derive(Clone, Debug)]
+pub enum Mode {
+    /// Standing still; searching the first step's design while a walk is requested.
+    Standing(Standing),
+    /// The first weight shift from a stand onto the first stance foot.
+    Starting(Starting),
+    /// Double support between two steps: the weight shifts to the next stance foot.
+    DoubleSupport(DoubleSupport),
+    /// Single support with the swing foot in the air, as planned.
+    SingleSupport(SingleSupport),
+    /// Single support past its planned end without ground: the swing foot keeps descending.
+    LateDescent(LateDescent),
+    /// Single support whose end is decided (touchdown, or no ground): it runs out.
+    SwingEnded(SwingEnded),
+    /// The weight shift back to both feet, ending in a stand.
+    Stopping(Stopping),
+}
+
+impl Default for Mode {
+    fn default() -> Mode {
+        Mode::Standing(Standing::default())
+    }
+}
+
+/// A mode after a decision, and whether the decision changed the timeline (then the tick looks
+/// at the timeline again).
+pub(super) struct Decided {
+    pub mode: Mode,
+    pub replanned: bool,
+}
+
+impl Decided {
+    fn unchanged(mode: Mode) -> Decided {
+        Decided {
+            mode,
+            replanned: false,
+        }
+    }
+}
+
+impl Mode {
+    /// The mode of a phase that has just become current.
+    pub fn of(s: &Scheduled) -> Mode {
+        match (s.phase.kind, s.phase.support) {
+            (PhaseKind::Stand, _) => Mode::Standing(Standing::default()),
+            (PhaseKind::Start, _) => Mode::Starting(Starting),
+            (PhaseKind::Double, _) => Mode::DoubleSupport(DoubleSupport),
+            (PhaseKind::Stop, _) => Mode::Stopping(Stopping),
+            (PhaseKind::Single, Support::Single(stance)) => {
+                Mode::SingleSupport(SingleSupport::new(stance.other(), s.phase.duration))
+            }
+            (PhaseKind::Single, Support::Both) => {
+                // The planner makes every single support with one stance foot.
+                debug_assert!(false, "a single support on both feet");
+                Mode::DoubleSupport(DoubleSupport)
+            }
+        }
+    }
+
+    pub fn is_standing(&self) -> bool {
+        matches!(self, Mode::Standing(_))
+    }
+
+    /// One of the single-support modes.
+    pub fn in_single_support(&self) -> bool {
+        matches!(
+            self,
+            Mode::SingleSupport(_) | Mode::LateDescent(_) | Mode::SwingEnded(_)
+        )
+    }
+
+    /// A short name, for logs and diagnostics.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Mode::Standing(_) => "standing",
+            Mode::Starting(_) => "starting",
+            Mode::DoubleSupport(_) => "double_support",
+            Mode::SingleSupport(_) => "single_support",
+            Mode::LateDescent(_) => "late_descent",
+            Mode::SwingEnded(_) => "swing_ended",
+            Mode::Stopping(_) => "stopping",
+        }
+    }
+
+    /// Starts a walk from a stand if one is requested (only the standing mode has anything to
+    /// do here).
+    pub(super) fn start_if_asked(self, ctx: &TickContext, st: &mut TickState) -> Mode {
+        match self {
+            Mode::Standing(s) => s.start_if_asked(ctx, st),
+            other => other,
+        }
+    }
+
+    /// The tick's events: touchdowns in single support, and the end of each phase that ends
+    /// by `ctx.t`, each moving to the next phase's mode.
+    pub(super) fn advance(mut self, ctx: &TickContext, st: &mut TickState) -> Mode {
+        // Bounded: each pass ends a phase or changes one; a tick cannot span more phases than
+        // the timeline holds.
+        for _ in 0..2 * MAX_PHASES {
+            let cur = *st.plan.timeline.current();
+            let local = ctx.t - cur.t0;
+            let decided = self.decide(ctx, st, &cur, local);
+            self = decided.mode;
+            if decided.replanned {
+                continue;
+            }
+            if ctx.t >= cur.end() && st.plan.timeline.len() > 1 {
+                self = self.phase_ended(st);
+                continue;
+            }
+            break;
+        }
+        self
+    }
+
+    /// The decisions of the mode within its phase, `local` seconds into it.
+    fn decide(self, ctx: &TickContext, st: &mut TickState, cur: &Scheduled, local: f64) -> Decided {
+        match self {
+            Mode::SingleSupport(s) => {
+                swing::timed_touchdown(ctx, st, s.swing(), cur, local);
+                if ctx.sensors.live() {
+                    s.decide(ctx, st, cur, local)
+                } else {
+                    Decided::unchanged(Mode::SingleSupport(s))
+                }
+            }
+            Mode::LateDescent(d) => {
+                swing::timed_touchdown(ctx, st, d.swing(), cur, local);
+                if ctx.sensors.live() {
+                    d.decide(ctx, st, cur, local)
+                } else {
+                    Decided::unchanged(Mode::LateDescent(d))
+                }
+            }
+            Mode::SwingEnded(e) => {
+                swing::timed_touchdown(ctx, st, e.swing(), cur, local);
+                Decided::unchanged(Mode::SwingEnded(e))
+            }
+            other => Decided::unchanged(other),
+        }
+    }
+
+    /// The current phase has ended: the next one becomes current, with its mode.
+    fn phase_ended(self, st: &mut TickState) -> Mode {
+        if let Mode::Standing(s) = self {
+            s.hand_over(st);
+        }
+        st.plan.timeline.pop_front();
+        let next = *st.plan.timeline.current();
+        if next.phase.kind == PhaseKind::Single {
+            st.counters.steps += 1;
+        }
+        st.events.push(Event::PhaseStarted {
+            kind: next.phase.kind,
+            support: next.phase.support,
+            step: next.phase.step,
+        });
+        Mode::of(&next)
+    }
+}

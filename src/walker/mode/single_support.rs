@@ -1,0 +1,88 @@
+//! Single support with the swing foot in the air. With live sensors the swing's end is decided
+//! once: a touchdown before the planned end cuts the phase there (higher ground); at the planned
+//! end the foot touches (on time), or the descent goes on (lower ground, [`LateDescent`]), or
+//! there is no ground within reach.
+
+use super::super::context::{TickContext, TickState};
+use super::super::events::{Event, Touchdown};
+use super::super::timeline::Scheduled;
+use super::late_descent::LateDescent;
+use super::{swing, Decided, Mode};
+use crate::frames::Side;
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SingleSupport {
+    /// The foot in the air.
+    swing: Side,
+    /// The phase's planned duration.
+    nominal: f64,
+    /// The swing sole has been seen unloaded since the phase began: a load after that is a
+    /// touchdown, not the weight it carried at lift-off.
+    swing_released: bool,
+}
+
+impl SingleSupport {
+    pub(super) fn new(swing: Side, nominal: f64) -> SingleSupport {
+        SingleSupport {
+            swing,
+            nominal,
+            swing_released: false,
+        }
+    }
+
+    /// The side of the foot in the air.
+    pub fn swing(&self) -> Side {
+        self.swing
+    }
+
+    /// The planned duration of the single support.
+    pub fn nominal(&self) -> f64 {
+        self.nominal
+    }
+
+    pub fn swing_released(&self) -> bool {
+        self.swing_released
+    }
+
+    /// Touchdown decisions with live sensors, `local` seconds into the phase `cur`.
+    pub(super) fn decide(
+        mut self,
+        ctx: &TickContext,
+        st: &mut TickState,
+        cur: &Scheduled,
+        local: f64,
+    ) -> Decided {
+        let swing = self.swing;
+        let loaded = ctx.sensors.loaded(swing);
+        if !loaded {
+            self.swing_released = true;
+        }
+        let c = &ctx.params.contact;
+        let min_t = c.min_swing_fraction * self.nominal;
+        if loaded && local < cur.phase.duration {
+            if local < self.nominal && self.swing_released && local >= min_t {
+                return swing::touchdown_now(st, swing, Touchdown::Early, local);
+            }
+            return Decided::unchanged(Mode::SingleSupport(self));
+        }
+        if local < cur.phase.duration {
+            return Decided::unchanged(Mode::SingleSupport(self));
+        }
+        if swing::touching(ctx, swing) {
+            return swing::touchdown_at_end(st, swing, Touchdown::OnTime, local);
+        }
+        if c.late_descent_max > 0.0 {
+            let descent = LateDescent::begin(self, ctx, st);
+            st.events.push(Event::Touchdown {
+                side: swing,
+                kind: Touchdown::LateSearch,
+                at: local,
+            });
+            return Decided {
+                mode: Mode::LateDescent(descent),
+                replanned: true,
+            };
+        }
+        swing::no_ground(st, swing, local)
+    }
+}

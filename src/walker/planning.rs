@@ -1,0 +1,209 @@
+//! The plan ahead of the current phase: the timeline of scheduled phases, the design search for
+//! the next step, and the scheduling of steps, stops and stands.
+
+use super::context::{TickContext, TickState};
+use super::optimize::{DesignSearch, StepReport};
+use super::timeline::{Scheduled, Timeline};
+use crate::frames::Side;
+use crate::gait::planner::{self, StepStart};
+use crate::gait::trajectory::{CartesianTargets, PhaseKind, Traj3};
+use crate::params::Params;
+use crate::robot::{Kinematics, RobotModel};
+
+/// Measured cost of one design evaluation [s] (see the `optimise_step` benchmark), from which
+/// the per-tick search budget is set; the budget only spreads the work, the result does not
+/// depend on it.
+const SEARCH_EVALUATION_COST: f64 = 25e-6;
+
+/// The planner's state between ticks.
+#[derive(Clone, Debug)]
+pub struct Planner {
+    pub(super) timeline: Timeline,
+    /// The design search for the next step to be planned while walking (the first step's
+    /// search belongs to the standing mode).
+    pub(super) search: Option<DesignSearch>,
+    /// The design of a planned step that an event dropped, to plan it again with.
+    pub(super) replan: Option<StepReport>,
+    /// The free choices of the most recently planned step.
+    pub(super) last_report: Option<StepReport>,
+    /// Lateral distance between the feet at the start pose [m].
+    separation: f64,
+}
+
+impl Planner {
+    pub fn new(first: Scheduled, separation: f64) -> Planner {
+        Planner {
+            timeline: Timeline::new(first),
+            search: None,
+            replan: None,
+            last_report: None,
+            separation,
+        }
+    }
+
+    pub fn timeline(&self) -> &Timeline {
+        &self.timeline
+    }
+
+    pub fn last_report(&self) -> Option<&StepReport> {
+        self.last_report.as_ref()
+    }
+
+    pub fn separation(&self) -> f64 {
+        self.separation
+    }
+}
+
+/// Evaluations the design search may spend per tick: about a twentieth of the control period
+/// at the measured cost of an evaluation.
+pub fn search_budget(params: &Params) -> usize {
+    ((params.control_period() / SEARCH_EVALUATION_COST / 20.0) as usize).clamp(1, 64)
+}
+
+/// Advances a design search by this tick's budget; true when it is complete.
+pub fn run_search(
+    search: Option<&mut DesignSearch>,
+    model: &RobotModel,
+    params: &Params,
+    kin: &mut Kinematics,
+) -> bool {
+    let budget = search_budget(params);
+    match search {
+        Some(s) => s.run(model, kin, budget),
+        None => false,
+    }
+}
+
+/// Schedules one step (double or first support, then single support) from `t0`, with the
+/// design kept from a dropped plan of the same step, or else that of `search` (the search made
+/// for this step, if there is one).
+pub fn push_step(
+    ctx: &TickContext,
+    st: &mut TickState,
+    start: &StepStart,
+    t0: f64,
+    search: Option<DesignSearch>,
+) {
+    let report = match st
+        .plan
+        .replan
+        .take()
+        .filter(|r| r.step == start.step && r.stance == start.stance)
+    {
+        Some(r) => r,
+        None => searched_design(ctx, st, start, search),
+    };
+    schedule_step(ctx, st, start, t0, report);
+}
+
+/// The design the search made for this step (completing it now if it is not complete, making
+/// it anew if the command or the gait changed since it began).
+fn searched_design(
+    ctx: &TickContext,
+    st: &mut TickState,
+    start: &StepStart,
+    search: Option<DesignSearch>,
+) -> StepReport {
+    let cmd = st.request.cmd();
+    let mut search = match search {
+        Some(s)
+            if s.command() == cmd
+                && s.gait() == &ctx.params.gait
+                && s.start().stance == start.stance =>
+        {
+            s
+        }
+        _ => DesignSearch::new(ctx.model, &ctx.params.gait, *start, cmd, st.plan.separation),
+    };
+    if !search.is_done() {
+        st.counters.synchronous_searches += 1;
+        search.run(ctx.model, st.kin, usize::MAX);
+    }
+    let mut report = search.report();
+    report.step = start.step;
+    report
+}
+
+/// Schedules the step with its design, then starts the search for the step after it.
+fn schedule_step(
+    ctx: &TickContext,
+    st: &mut TickState,
+    start: &StepStart,
+    t0: f64,
+    report: StepReport,
+) {
+    let cmd = st.request.cmd();
+    let separation = st.plan.separation;
+    let (ds, ss) = planner::plan_step(&ctx.params.gait, start, cmd, separation, &report.design);
+    st.plan.timeline.push(Scheduled::new(t0, ds));
+    st.plan.timeline.push(Scheduled::new(t0 + ds.duration, ss));
+    st.request.step_planned();
+    st.plan.last_report = Some(report);
+    // The next step starts where this single support ends, as planned; an early or late
+    // touchdown moves that start a little, and the design found here still serves.
+    let end = ss.end_state();
+    let next = StepStart {
+        hip: end.hip,
+        feet: [Traj3::hold(end.feet[0].p), Traj3::hold(end.feet[1].p)],
+        kind: PhaseKind::Double,
+        stance: start.stance.other(),
+        step: start.step + 1,
+    };
+    st.plan.search = Some(DesignSearch::new(
+        ctx.model,
+        ctx.next_gait,
+        next,
+        cmd,
+        separation,
+    ));
+}
+
+/// Forgets what was planned after the current phase (an event changed where it starts): its
+/// single supports give back their step counts, and the design chosen for the first of them is
+/// kept, to plan that step again from the new start without searching anew.
+pub fn drop_lookahead(st: &mut TickState) {
+    let tl = &st.plan.timeline;
+    let dropped = (1..tl.len())
+        .filter(|&i| tl.get(i).phase.kind == PhaseKind::Single)
+        .count() as u32;
+    if dropped > 0 {
+        st.request.give_back(dropped);
+        st.plan.replan = st.plan.last_report.clone();
+    }
+    st.plan.timeline.truncate_after_current();
+}
+
+/// What follows a single support that ends at `end_t` in state `end` (with `feet` there),
+/// stance `stance`: the next step, or the stop when the walk is over.
+pub fn plan_after_single(
+    ctx: &TickContext,
+    st: &mut TickState,
+    last: &Scheduled,
+    end: &CartesianTargets,
+    feet: [Traj3; 2],
+    stance: Side,
+) {
+    let end_t = last.end();
+    if st.request.next_step().is_none() {
+        st.plan.search = None;
+        let stop = planner::plan_stop(&ctx.params.gait, &end.hip, feet, last.phase.step, stance);
+        st.plan.timeline.push(Scheduled::new(end_t, stop));
+    } else {
+        let start = StepStart {
+            hip: end.hip,
+            feet,
+            kind: PhaseKind::Double,
+            stance: stance.other(),
+            step: last.phase.step + 1,
+        };
+        let search = st.plan.search.take();
+        push_step(ctx, st, &start, end_t, search);
+    }
+}
+
+/// What follows a double support, a first weight shift or a stop that ends the timeline: a
+/// stand where it ends.
+pub fn plan_stand(st: &mut TickState, last: &Scheduled, end: &CartesianTargets) {
+    let stand = planner::stand(end.hip.p, [end.feet[0].p, end.feet[1].p], last.phase.step);
+    st.plan.timeline.push(Scheduled::new(last.end(), stand));
+}
