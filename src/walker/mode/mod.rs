@@ -37,6 +37,11 @@ use crate::frames::Support;
 use crate::gait::trajectory::PhaseKind;
 
 /// The walk's mode.
+///
+/// Standing carries a design search (~2 KB) inline: boxing it would allocate at transitions,
+/// and the walker allocates nothing per tick; a mode is moved a few times per tick, which is
+/// cheap next to the tick's IK.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug)]
 pub enum Mode {
     /// Standing still; searching the first step's design while a walk is requested.
