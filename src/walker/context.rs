@@ -3,7 +3,7 @@
 
 use super::contact::Contact;
 use super::events::{Counters, Event};
-use super::planning::Planner;
+use super::plan::Planner;
 use super::request::Request;
 use crate::params::{GaitParams, Params};
 use crate::robot::{Kinematics, RobotModel};

@@ -1,9 +1,9 @@
-//! The plan ahead of the current phase: the timeline of scheduled phases, the design search for
-//! the next step, and the scheduling of steps, stops and stands.
+//! Planning ahead of the current phase: the scheduling of steps (with their design searches),
+//! stops and stands onto the [`Planner`](super::plan::Planner)'s timeline.
 
 use super::context::{TickContext, TickState};
 use super::optimize::{DesignSearch, StepReport};
-use super::timeline::{Scheduled, Timeline};
+use super::timeline::Scheduled;
 use crate::frames::Side;
 use crate::gait::planner::{self, StepStart};
 use crate::gait::trajectory::{CartesianTargets, PhaseKind, Traj3};
@@ -14,45 +14,6 @@ use crate::robot::{Kinematics, RobotModel};
 /// the per-tick search budget is set; the budget only spreads the work, the result does not
 /// depend on it.
 const SEARCH_EVALUATION_COST: f64 = 25e-6;
-
-/// The planner's state between ticks.
-#[derive(Clone, Debug)]
-pub struct Planner {
-    pub(super) timeline: Timeline,
-    /// The design search for the next step to be planned while walking (the first step's
-    /// search belongs to the standing mode).
-    pub(super) search: Option<DesignSearch>,
-    /// The design of a planned step that an event dropped, to plan it again with.
-    pub(super) replan: Option<StepReport>,
-    /// The free choices of the most recently planned step.
-    pub(super) last_report: Option<StepReport>,
-    /// Lateral distance between the feet at the start pose [m].
-    separation: f64,
-}
-
-impl Planner {
-    pub fn new(first: Scheduled, separation: f64) -> Planner {
-        Planner {
-            timeline: Timeline::new(first),
-            search: None,
-            replan: None,
-            last_report: None,
-            separation,
-        }
-    }
-
-    pub fn timeline(&self) -> &Timeline {
-        &self.timeline
-    }
-
-    pub fn last_report(&self) -> Option<&StepReport> {
-        self.last_report.as_ref()
-    }
-
-    pub fn separation(&self) -> f64 {
-        self.separation
-    }
-}
 
 /// Evaluations the design search may spend per tick: about a twentieth of the control period
 /// at the measured cost of an evaluation.
@@ -113,7 +74,13 @@ fn searched_design(
         {
             s
         }
-        _ => DesignSearch::new(ctx.model, &ctx.params.gait, *start, cmd, st.plan.separation),
+        _ => DesignSearch::new(
+            ctx.model,
+            &ctx.params.gait,
+            *start,
+            cmd,
+            st.plan.separation(),
+        ),
     };
     if !search.is_done() {
         st.counters.synchronous_searches += 1;
@@ -133,7 +100,7 @@ fn schedule_step(
     report: StepReport,
 ) {
     let cmd = st.request.cmd();
-    let separation = st.plan.separation;
+    let separation = st.plan.separation();
     let (ds, ss) = planner::plan_step(&ctx.params.gait, start, cmd, separation, &report.design);
     st.plan.timeline.push(Scheduled::new(t0, ds));
     st.plan.timeline.push(Scheduled::new(t0 + ds.duration, ss));

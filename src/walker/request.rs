@@ -7,7 +7,7 @@ use crate::gait::planner::StepCommand;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Request {
     /// Stand; a walk under way finishes its planned steps and stops. `cmd` is the last command
-    /// given (reported by [`super::Walker::command`], not walked).
+    /// given (reported by `Walker::command`, not walked).
     Stand { cmd: StepCommand },
     /// Walk with `cmd`.
     Walk {

@@ -36,7 +36,8 @@ pub struct Status {
     /// The ZMP feedback's hip offset in this tick's targets.
     pub feedback_offset: Vector2<Odom>,
     pub joints: JointTargets,
-    /// The most recent setpoint that had to be clamped or held, and why: a copy of the walker's
-    /// fault diagnostic (see [`super::output::Faults`]), not memory of the walker.
+    /// The most recent setpoint that had to be clamped or held (this tick's own, any window
+    /// point, this tick or earlier), and why: a copy of the setpoints' fault diagnostic, not
+    /// memory of the walker.
     pub last_fault: Option<BodyError>,
 }

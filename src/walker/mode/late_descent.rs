@@ -6,7 +6,6 @@ use super::super::context::{TickContext, TickState};
 use super::super::events::Touchdown;
 use super::super::planning::drop_lookahead;
 use super::super::timeline::Scheduled;
-use super::single_support::SingleSupport;
 use super::{swing, Decided, Mode};
 use crate::frames::Side;
 use crate::gait::hermite::Cubic;
@@ -26,13 +25,15 @@ impl LateDescent {
     /// Extends the current single support by the descent: the swing foot accelerates to the
     /// late-descent speed within the settle time, descends at that speed and comes to rest
     /// `late_descent_max` below the planned landing height; the hip comes to rest. What was
-    /// planned after the phase goes.
+    /// planned after the phase goes. `nominal` and `swing_released` come from the single
+    /// support being extended.
     pub(super) fn begin(
-        single: SingleSupport,
+        swing: Side,
+        nominal: f64,
+        swing_released: bool,
         ctx: &TickContext,
         st: &mut TickState,
     ) -> LateDescent {
-        let swing = single.swing();
         let c = &ctx.params.contact;
         let (v, depth, ramp) = (c.late_descent_speed, c.late_descent_max, c.settle_time);
         let cur = st.plan.timeline.current_mut();
@@ -57,8 +58,8 @@ impl LateDescent {
         drop_lookahead(st);
         LateDescent {
             swing,
-            nominal: single.nominal(),
-            swing_released: single.swing_released(),
+            nominal,
+            swing_released,
         }
     }
 

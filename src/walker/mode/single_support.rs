@@ -72,7 +72,7 @@ impl SingleSupport {
             return swing::touchdown_at_end(st, swing, Touchdown::OnTime, local);
         }
         if c.late_descent_max > 0.0 {
-            let descent = LateDescent::begin(self, ctx, st);
+            let descent = LateDescent::begin(swing, self.nominal, self.swing_released, ctx, st);
             st.events.push(Event::Touchdown {
                 side: swing,
                 kind: Touchdown::LateSearch,

@@ -1,0 +1,44 @@
+//! The plan ahead of the current phase: the timeline of scheduled phases and the design
+//! searches of steps planned or to plan (the state; `planning` does the planning).
+
+use super::optimize::{DesignSearch, StepReport};
+use super::timeline::{Scheduled, Timeline};
+
+/// The planner's state between ticks.
+#[derive(Clone, Debug)]
+pub struct Planner {
+    pub(super) timeline: Timeline,
+    /// The design search for the next step to be planned while walking (the first step's
+    /// search belongs to the standing mode).
+    pub(super) search: Option<DesignSearch>,
+    /// The design of a planned step that an event dropped, to plan it again with.
+    pub(super) replan: Option<StepReport>,
+    /// The free choices of the most recently planned step.
+    pub(super) last_report: Option<StepReport>,
+    /// Lateral distance between the feet at the start pose [m].
+    separation: f64,
+}
+
+impl Planner {
+    pub fn new(first: Scheduled, separation: f64) -> Planner {
+        Planner {
+            timeline: Timeline::new(first),
+            search: None,
+            replan: None,
+            last_report: None,
+            separation,
+        }
+    }
+
+    pub fn timeline(&self) -> &Timeline {
+        &self.timeline
+    }
+
+    pub fn last_report(&self) -> Option<&StepReport> {
+        self.last_report.as_ref()
+    }
+
+    pub fn separation(&self) -> f64 {
+        self.separation
+    }
+}
