@@ -8,6 +8,7 @@ pub mod kinematics;
 pub mod leg;
 pub mod model;
 pub mod statics;
+mod urdf;
 
 pub use body::{BodyError, JointTargets, PlanningLimits, DRIVEN_JOINTS};
 pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame, PointMotion};

@@ -1,0 +1,156 @@
+//! The checks between settings that need no robot model, the values before any file is read,
+//! and what follows from the settings (periods).
+
+use super::types::*;
+use super::value::ConfigError;
+use super::MAX_SENSORS;
+use crate::frames::Side;
+
+impl Params {
+    /// Checks between parameters that need no robot model.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let c = &self.contact;
+        if c.release_force >= c.touchdown_force {
+            return Err(ConfigError::new(
+                "contact.release_force",
+                format!(
+                    "{} must be below contact.touchdown_force ({}) for the hysteresis",
+                    c.release_force, c.touchdown_force
+                ),
+            ));
+        }
+        for (name, list) in [
+            ("robot.left_leg_joints", &self.robot.left_leg_joints),
+            ("robot.right_leg_joints", &self.robot.right_leg_joints),
+        ] {
+            if list.len() != 5 {
+                return Err(ConfigError::new(
+                    name,
+                    format!("needs exactly 5 joints (hip roll, hip pitch, knee, ankle pitch, ankle roll), got {}", list.len()),
+                ));
+            }
+        }
+        for (name, list) in [
+            ("sensors.left_frames", &self.sensors.left_frames),
+            ("sensors.right_frames", &self.sensors.right_frames),
+        ] {
+            if list.is_empty() || list.len() > MAX_SENSORS {
+                return Err(ConfigError::new(
+                    name,
+                    format!(
+                        "needs 1 to {} sensor frames, got {}",
+                        MAX_SENSORS,
+                        list.len()
+                    ),
+                ));
+            }
+        }
+        let g = &self.gait;
+        if g.step_length.abs() > self.command.max_step_length + 1e-12 {
+            return Err(ConfigError::new(
+                "gait.step_length",
+                format!(
+                    "|{}| exceeds command.max_step_length ({})",
+                    g.step_length, self.command.max_step_length
+                ),
+            ));
+        }
+        if g.lateral_step.abs() > self.command.max_lateral_step + 1e-12 {
+            return Err(ConfigError::new(
+                "gait.lateral_step",
+                format!(
+                    "|{}| exceeds command.max_lateral_step ({})",
+                    g.lateral_step, self.command.max_lateral_step
+                ),
+            ));
+        }
+        let window = f64::from(self.control.window_points) / self.control.rate_hz;
+        if window > 2.0 {
+            return Err(ConfigError::new(
+                "control.window_points",
+                format!(
+                    "{} points at {} Hz look {window:.2} s ahead; at most 2 s",
+                    self.control.window_points, self.control.rate_hz
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The values before any file is read: the base a parameter file is applied to (the
+    /// node's bundled file sets every key), not a configuration for any robot: the leg joints
+    /// and sensor frames are empty.
+    pub fn built_in() -> Params {
+        let s = |v: &str| v.to_string();
+        Params {
+            robot: RobotParams {
+                urdf_path: String::new(),
+                base_link: s("base_link"),
+                left_leg_joints: vec![],
+                right_leg_joints: vec![],
+                left_sole_frame: s("l_sole"),
+                right_sole_frame: s("r_sole"),
+            },
+            sensors: SensorParams {
+                left_frames: vec![],
+                right_frames: vec![],
+                timeout: 0.1,
+                min_force: 0.05,
+            },
+            control: ControlParams {
+                rate_hz: 200.0,
+                window_points: 20,
+            },
+            gait: GaitParams {
+                single_support_duration: 2.0,
+                double_support_duration: 1.0,
+                start_duration: 1.0,
+                step_length: 0.1,
+                lateral_step: 0.0,
+                swing_height: 0.03,
+                tv_ratio: 0.5,
+                hip_velocity_x: 0.0,
+                hip_travel_ratio: 0.3,
+                hip_acceleration_x: 0.0,
+                hip_velocity_y: 0.0,
+                hip_height: 0.2,
+                lateral_shift_max: 0.08,
+                lateral_sway_max: 0.02,
+                first_support: Side::Left,
+                knee_bend_min: 0.3,
+                joint_limit_margin: 0.05,
+            },
+            contact: ContactParams {
+                touchdown_force: 4.0,
+                release_force: 1.5,
+                min_swing_fraction: 0.6,
+                late_descent_speed: 0.01,
+                late_descent_max: 0.03,
+                settle_time: 0.05,
+            },
+            feedback: FeedbackParams {
+                enabled: true,
+                zmp_gain: 0.3,
+                max_hip_shift: 0.01,
+                settle_time: 0.3,
+            },
+            servo: ServoParams { stiffness: 0.0 },
+            command: CommandParams {
+                max_step_length: 0.1,
+                max_lateral_step: 0.03,
+                walk_on_start: false,
+                steps: 0,
+            },
+        }
+    }
+
+    /// Ts + Td.
+    pub fn step_period(&self) -> f64 {
+        self.gait.single_support_duration + self.gait.double_support_duration
+    }
+
+    /// The control period 1 / rate_hz.
+    pub fn control_period(&self) -> f64 {
+        1.0 / self.control.rate_hz
+    }
+}

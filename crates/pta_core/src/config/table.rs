@@ -1,0 +1,177 @@
+//! The table of every setting: key, type, range, whether it may change while the walker runs,
+//! and description; reading and setting a value by key, each checked against its type and range.
+
+use super::types::Params;
+use super::value::{ConfigError, Descriptor, Setting, Value};
+use crate::frames::Side;
+
+macro_rules! param_table {
+    ($( ($name:literal, [$($path:ident).+], $ty:ty, $range:expr, $ro:expr, $desc:literal) ),* $(,)?) => {
+        /// Every setting of the walker.
+        pub const DESCRIPTORS: &[Descriptor] = &[
+            $( Descriptor {
+                name: $name,
+                kind: <$ty as Setting>::KIND,
+                range: $range,
+                read_only: $ro,
+                description: $desc,
+            }, )*
+        ];
+
+        impl Params {
+            /// The current value of a setting, or None if there is no such key.
+            pub fn get(&self, name: &str) -> Option<Value> {
+                match name {
+                    $( $name => Some(Setting::to_value(&self.$($path).+)), )*
+                    _ => None,
+                }
+            }
+
+            /// Sets one value after checking its type and range. Cross-parameter checks are
+            /// [`Params::validate`]'s job; on error nothing changes.
+            pub fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
+                match name {
+                    $( $name => {
+                        let v: $ty = <$ty as Setting>::from_value(value)
+                            .map_err(|r| ConfigError::new(name, r))?;
+                        let range: Option<(f64, f64)> = $range;
+                        check_range(name, Setting::as_number(&v), range)?;
+                        self.$($path).+ = v;
+                        Ok(())
+                    } )*
+                    _ => Err(ConfigError::new(name, "no such parameter")),
+                }
+            }
+        }
+    };
+}
+
+fn check_range(name: &str, v: Option<f64>, range: Option<(f64, f64)>) -> Result<(), ConfigError> {
+    if let (Some(x), Some((lo, hi))) = (v, range) {
+        if x < lo {
+            return Err(ConfigError::new(
+                name,
+                format!("{x} is below the minimum {lo}"),
+            ));
+        }
+        if x > hi {
+            return Err(ConfigError::new(
+                name,
+                format!("{x} is above the maximum {hi}"),
+            ));
+        }
+    }
+    Ok(())
+}
+
+const fn r(lo: f64, hi: f64) -> Option<(f64, f64)> {
+    Some((lo, hi))
+}
+
+param_table! {
+    ("robot.urdf_path", [robot.urdf_path], String, None, true,
+     "URDF of the robot; empty: the bundled Dany Walker model"),
+    ("robot.base_link", [robot.base_link], String, None, true,
+     "URDF link the hip trajectory moves (the pelvis)"),
+    ("robot.left_leg_joints", [robot.left_leg_joints], Vec<String>, None, true,
+     "left leg joints, pelvis to foot: hip roll, hip pitch, knee, ankle pitch, ankle roll"),
+    ("robot.right_leg_joints", [robot.right_leg_joints], Vec<String>, None, true,
+     "right leg joints, pelvis to foot: hip roll, hip pitch, knee, ankle pitch, ankle roll"),
+    ("robot.left_sole_frame", [robot.left_sole_frame], String, None, true,
+     "URDF frame at the middle of the left sole"),
+    ("robot.right_sole_frame", [robot.right_sole_frame], String, None, true,
+     "URDF frame at the middle of the right sole"),
+    ("sensors.left_frames", [sensors.left_frames], Vec<String>, None, true,
+     "URDF frames of the left sole's force sensors, in the order of FootPressure.forces"),
+    ("sensors.right_frames", [sensors.right_frames], Vec<String>, None, true,
+     "URDF frames of the right sole's force sensors, in the order of FootPressure.forces"),
+    ("sensors.timeout", [sensors.timeout], f64, r(0.005, 10.0), false,
+     "foot pressure older than this [s] turns the walker open loop"),
+    ("sensors.min_force", [sensors.min_force], f64, r(0.0, 100.0), false,
+     "sensor forces below this [N] are left out of the centre of pressure"),
+    ("control.rate_hz", [control.rate_hz], f64, r(10.0, 1000.0), false,
+     "control loop rate [Hz]; one JointTrajectory window per tick"),
+    ("control.window_points", [control.window_points], u32, r(1.0, 200.0), false,
+     "points per JointTrajectory window, one control period apart"),
+    ("gait.single_support_duration", [gait.single_support_duration], f64, r(0.3, 20.0), false,
+     "Ts: single-support duration [s]"),
+    ("gait.double_support_duration", [gait.double_support_duration], f64, r(0.1, 20.0), false,
+     "Td: double-support duration [s]; step period T = Ts + Td"),
+    ("gait.start_duration", [gait.start_duration], f64, r(0.1, 20.0), false,
+     "duration of the first weight shift from a stand [s]"),
+    ("gait.step_length", [gait.step_length], f64, r(-0.3, 0.3), false,
+     "Ls: step length when walking without cmd_vel [m]"),
+    ("gait.lateral_step", [gait.lateral_step], f64, r(-0.1, 0.1), false,
+     "lateral step when walking without cmd_vel [m], positive to the left"),
+    ("gait.swing_height", [gait.swing_height], f64, r(0.002, 0.15), false,
+     "swing apex above the higher of lift-off and landing height [m] (z_fm)"),
+    ("gait.tv_ratio", [gait.tv_ratio], f64, r(0.1, 0.9), false,
+     "Tv/Ts with T1 = Tm = Tv: time of the hip's intermediate point and of the swing apex"),
+    ("gait.hip_velocity_x", [gait.hip_velocity_x], f64, r(0.0, 1.0), false,
+     "v_xhs = v_xhe: hip speed along the walking direction at single-support start and end [m/s]"),
+    ("gait.hip_travel_ratio", [gait.hip_travel_ratio], f64, r(0.0, 1.0), false,
+     "share of the step length the hip travels in single support (the rest in double support)"),
+    ("gait.hip_acceleration_x", [gait.hip_acceleration_x], f64, r(-5.0, 5.0), false,
+     "a0: hip acceleration along the walking direction at single-support start [m/s^2]"),
+    ("gait.hip_velocity_y", [gait.hip_velocity_y], f64, r(0.0, 1.0), false,
+     "v_yhs: outward hip speed at single-support start [m/s]"),
+    ("gait.hip_height", [gait.hip_height], f64, r(0.02, 2.0), false,
+     "base_link origin above the stance sole [m]"),
+    ("gait.lateral_shift_max", [gait.lateral_shift_max], f64, r(0.0, 0.3), false,
+     "upper bound of the planner's lateral hip shift towards the stance foot [m]"),
+    ("gait.lateral_sway_max", [gait.lateral_sway_max], f64, r(0.0, 0.1), false,
+     "upper bound of the planner's lateral sway y_he - y_hs [m]"),
+    ("gait.first_support", [gait.first_support], Side, None, false,
+     "stance side of the first step: left or right"),
+    ("gait.knee_bend_min", [gait.knee_bend_min], f64, r(0.0, 1.5), false,
+     "least knee bend a planned step may use [rad] (the leg IK is singular at a straight knee)"),
+    ("gait.joint_limit_margin", [gait.joint_limit_margin], f64, r(0.0, 0.5), false,
+     "headroom planned steps keep inside every joint's URDF limits [rad], for the servo compensation and the ZMP feedback"),
+    ("contact.touchdown_force", [contact.touchdown_force], f64, r(0.05, 10000.0), false,
+     "swing sole force [N] above which touchdown is detected"),
+    ("contact.release_force", [contact.release_force], f64, r(0.0, 10000.0), false,
+     "force [N] below which a detected contact is released (hysteresis)"),
+    ("contact.min_swing_fraction", [contact.min_swing_fraction], f64, r(0.0, 1.0), false,
+     "touchdown is accepted only after this fraction of Ts"),
+    ("contact.late_descent_speed", [contact.late_descent_speed], f64, r(0.0005, 0.5), false,
+     "speed of the continued descent when the ground is lower than planned [m/s]"),
+    ("contact.late_descent_max", [contact.late_descent_max], f64, r(0.0, 0.2), false,
+     "how far below the planned landing height the swing foot may search for ground [m]"),
+    ("contact.settle_time", [contact.settle_time], f64, r(0.005, 2.0), false,
+     "time to bring a foot that touched down early to rest [s]"),
+    ("feedback.enabled", [feedback.enabled], bool, None, false,
+     "shift the hip against the measured ZMP error"),
+    ("feedback.zmp_gain", [feedback.zmp_gain], f64, r(0.0, 5.0), false,
+     "hip shift per metre of ZMP error (measured minus model)"),
+    ("feedback.max_hip_shift", [feedback.max_hip_shift], f64, r(0.0, 0.1), false,
+     "bound of the feedback hip shift [m]"),
+    ("feedback.settle_time", [feedback.settle_time], f64, r(0.01, 10.0), false,
+     "duration of the Hermite segment that moves the hip to a new feedback shift [s]"),
+    ("servo.stiffness", [servo.stiffness], f64, r(0.0, 100000.0), false,
+     "position-servo stiffness [N m/rad]; setpoints get the static joint torque / stiffness added so loaded joints reach their targets; 0: off"),
+    ("command.max_step_length", [command.max_step_length], f64, r(0.0, 0.3), false,
+     "largest step length cmd_vel can ask for [m]"),
+    ("command.max_lateral_step", [command.max_lateral_step], f64, r(0.0, 0.1), false,
+     "largest lateral step cmd_vel can ask for [m]"),
+    ("command.walk_on_start", [command.walk_on_start], bool, None, false,
+     "start walking with gait.step_length without waiting for cmd_vel"),
+    ("command.steps", [command.steps], u32, r(0.0, 1.0e9), false,
+     "with walk_on_start: stop after this many steps (0: keep walking)"),
+}
+
+/// Looks up a descriptor by key.
+pub fn descriptor(key: &str) -> Option<&'static Descriptor> {
+    DESCRIPTORS.iter().find(|d| d.name == key)
+}
+
+impl Params {
+    /// The first read-only setting (robot structure, sensor frames) that differs between `self`
+    /// and `other`: those are fixed once the walker is built from the robot model.
+    pub fn read_only_change(&self, other: &Params) -> Option<&'static str> {
+        DESCRIPTORS
+            .iter()
+            .filter(|d| d.read_only)
+            .find(|d| self.get(d.name) != other.get(d.name))
+            .map(|d| d.name)
+    }
+}

@@ -1,0 +1,122 @@
+//! The walker's settings as nested structs, one per concern.
+
+use crate::frames::Side;
+
+/// Robot structure: which URDF elements the walker drives.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotParams {
+    pub urdf_path: String,
+    pub base_link: String,
+    pub left_leg_joints: Vec<String>,
+    pub right_leg_joints: Vec<String>,
+    pub left_sole_frame: String,
+    pub right_sole_frame: String,
+}
+
+/// Foot force sensors.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SensorParams {
+    pub left_frames: Vec<String>,
+    pub right_frames: Vec<String>,
+    pub timeout: f64,
+    pub min_force: f64,
+}
+
+/// The control loop.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlParams {
+    pub rate_hz: f64,
+    pub window_points: u32,
+}
+
+/// The PTA gait (paper section 4), plus the double support the paper leaves open.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GaitParams {
+    /// Ts: single-support duration [s].
+    pub single_support_duration: f64,
+    /// Td: double-support duration [s]; the step period is T = Ts + Td.
+    pub double_support_duration: f64,
+    /// Duration of the first weight shift from a stand [s].
+    pub start_duration: f64,
+    /// Ls: step length [m] used when walking without cmd_vel (and by `plan`).
+    pub step_length: f64,
+    /// Lateral step [m] used when walking without cmd_vel (positive: to the left).
+    pub lateral_step: f64,
+    /// Swing apex height above the higher of lift-off and landing height [m] (z_fm).
+    pub swing_height: f64,
+    /// Tv / Ts, with T1 = Tm = Tv (paper section 4.6: close to 1/2).
+    pub tv_ratio: f64,
+    /// v_xhs = v_xhe: hip velocity along the walking direction at the single-support boundaries [m/s].
+    pub hip_velocity_x: f64,
+    /// Share of the step length the hip travels during single support (the rest in double
+    /// support).
+    pub hip_travel_ratio: f64,
+    /// a0: hip acceleration along the walking direction at single-support start [m/s^2].
+    pub hip_acceleration_x: f64,
+    /// v_yhs: outward hip velocity at single-support start [m/s].
+    pub hip_velocity_y: f64,
+    /// base_link origin above the stance sole [m].
+    pub hip_height: f64,
+    /// Upper bound of the planner's lateral hip shift over the stance foot [m].
+    pub lateral_shift_max: f64,
+    /// Upper bound of the planner's lateral sway y_he - y_hs [m].
+    pub lateral_sway_max: f64,
+    /// Stance side of the first step.
+    pub first_support: Side,
+    /// Least knee bend the planner allows [rad]: the leg IK is singular at a straight knee.
+    pub knee_bend_min: f64,
+    /// Headroom the planner keeps inside every joint's limits [rad], for what run time adds
+    /// to the plan (servo compensation, ZMP feedback).
+    pub joint_limit_margin: f64,
+}
+
+/// Touchdown detection and terrain adaptation from the sole forces.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactParams {
+    pub touchdown_force: f64,
+    pub release_force: f64,
+    pub min_swing_fraction: f64,
+    pub late_descent_speed: f64,
+    pub late_descent_max: f64,
+    pub settle_time: f64,
+}
+
+/// Measured-ZMP feedback onto the hip.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FeedbackParams {
+    pub enabled: bool,
+    pub zmp_gain: f64,
+    pub max_hip_shift: f64,
+    pub settle_time: f64,
+}
+
+/// The joints' position servos.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ServoParams {
+    /// Position-servo stiffness [N m/rad]: a servo holding torque tau sits tau / stiffness
+    /// short of its setpoint; the walker adds that much to every published setpoint (static
+    /// gravity torques from the URDF's masses). 0: stiff actuators, no compensation.
+    pub stiffness: f64,
+}
+
+/// What cmd_vel may ask for, and walking without it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CommandParams {
+    pub max_step_length: f64,
+    pub max_lateral_step: f64,
+    pub walk_on_start: bool,
+    pub steps: u32,
+}
+
+/// Everything the node is configured with.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    pub robot: RobotParams,
+    pub sensors: SensorParams,
+    pub control: ControlParams,
+    pub gait: GaitParams,
+    pub contact: ContactParams,
+    pub feedback: FeedbackParams,
+    pub servo: ServoParams,
+    pub command: CommandParams,
+}
