@@ -10,7 +10,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{BagData, Footprint, ReportError, StateSample, TouchdownEvent};
+use super::data::{BagData, Footprint, ReportError, StateSample, TouchdownEvent};
 use crate::replay::RecordedSetup;
 
 /// The plots: file name, width, height (pixels).
