@@ -3,14 +3,13 @@
 mod common;
 
 use common::Urdf;
-use nalgebra::Vector3;
 use proptest::prelude::*;
 use pta_core::Cubic;
 use pta_core::Scheduled;
 use pta_core::StepCommand;
-use pta_core::{Kinematics, PointMotion};
-use pta_core::{Motion, PhaseKind};
+use pta_core::{Kinematics, Motion};
 use pta_core::{Params, RobotModel, Support, Walker};
+use pta_core::{PhaseKind, Point3};
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -175,10 +174,10 @@ proptest! {
                                       lx in -0.08f64..0.08, ly in 0.03f64..0.09, lz in 0.0f64..0.03,
                                       rx in -0.08f64..0.08, ry in -0.09f64..-0.03, rz in 0.0f64..0.03) {
         let (model, _) = model_and_params();
-        let base = PointMotion { p: Vector3::new(hx, hy, hz), ..PointMotion::default() };
+        let base = Motion { p: Point3::new(hx, hy, hz), ..Motion::default() };
         let soles = [
-            PointMotion { p: Vector3::new(lx, ly, lz), ..PointMotion::default() },
-            PointMotion { p: Vector3::new(rx, ry, rz), ..PointMotion::default() },
+            Motion { p: Point3::new(lx, ly, lz), ..Motion::default() },
+            Motion { p: Point3::new(rx, ry, rz), ..Motion::default() },
         ];
         let j = model.solve_legs_unchecked(&base, &soles);
         prop_assume!(j.is_ok());
@@ -186,8 +185,8 @@ proptest! {
         let urdf = Urdf::bundled();
         let q: HashMap<String, f64> = model.joint_names().map(String::from).zip(j.q).collect();
         for (i, frame) in ["l_sole", "r_sole"].iter().enumerate() {
-            let pose = urdf.pose(base.p, &q, frame);
-            let err = (pose.translation.vector - soles[i].p).norm();
+            let pose = urdf.pose(base.p.coords, &q, frame);
+            let err = (pose.translation.vector - soles[i].p.coords).norm();
             prop_assert!(err < 1e-9, "{frame}: {err:.3e} m");
             // Feet flat: the sole frame is parallel to the base.
             prop_assert!(pose.rotation.angle() < 1e-9, "{frame} tilted by {}", pose.rotation.angle());
@@ -200,10 +199,10 @@ proptest! {
     fn static_zmp_is_the_com_projection(hx in -0.03f64..0.03, hy in -0.05f64..0.05, hz in 0.18f64..0.2,
                                         lx in -0.05f64..0.05, rx in -0.05f64..0.05, lz in 0.0f64..0.03) {
         let (model, _) = model_and_params();
-        let base = PointMotion { p: Vector3::new(hx, hy, hz), ..PointMotion::default() };
+        let base = Motion { p: Point3::new(hx, hy, hz), ..Motion::default() };
         let soles = [
-            PointMotion { p: Vector3::new(lx, 0.056, lz), ..PointMotion::default() },
-            PointMotion { p: Vector3::new(rx, -0.056, 0.0), ..PointMotion::default() },
+            Motion { p: Point3::new(lx, 0.056, lz), ..Motion::default() },
+            Motion { p: Point3::new(rx, -0.056, 0.0), ..Motion::default() },
         ];
         let j = model.solve_legs_unchecked(&base, &soles);
         prop_assume!(j.is_ok());
@@ -213,9 +212,9 @@ proptest! {
         let zmp = pta_core::model_zmp(&model, &kin.frames, 0.0).expect("supported");
         let urdf = Urdf::bundled();
         let q: HashMap<String, f64> = model.joint_names().map(String::from).zip(j.q).collect();
-        let com = urdf.centre_of_mass(base.p, &q);
-        prop_assert!((zmp[0] - com.x).abs() < 1e-12 && (zmp[1] - com.y).abs() < 1e-12,
-            "ZMP ({}, {}) vs CoM ({}, {})", zmp[0], zmp[1], com.x, com.y);
+        let com = urdf.centre_of_mass(base.p.coords, &q);
+        prop_assert!((zmp.x() - com.x).abs() < 1e-12 && (zmp.y() - com.y).abs() < 1e-12,
+            "ZMP ({}, {}) vs CoM ({}, {})", zmp.x(), zmp.y(), com.x, com.y);
     }
 }
 

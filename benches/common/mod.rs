@@ -3,12 +3,12 @@
 //! per-tick core that `tick_core` measures. Each target uses a part of it.
 #![allow(dead_code)]
 
+use pta_core::optimise;
 use pta_core::{model_zmp, CopAccumulator};
-use pta_core::{optimise, point_motion};
 use pta_core::{planner, StepCommand, StepStart};
-use pta_core::{Kinematics, PointMotion, RobotModel};
-use pta_core::{Motion, Phase, PhaseKind, Traj3};
+use pta_core::{Kinematics, Motion, RobotModel};
 use pta_core::{Params, Side, Walker};
+use pta_core::{Phase, PhaseKind, Traj3};
 use std::sync::Arc;
 
 pub fn setup() -> (Arc<RobotModel>, Params) {
@@ -68,18 +68,22 @@ pub fn tick_core(
     forces: &[[f64; 3]; 2],
 ) -> f64 {
     let c = ss.eval(t);
-    let hip = point_motion(&c.hip);
-    let feet: [PointMotion; 2] = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+    let hip = c.hip;
+    let feet: [Motion; 2] = c.feet;
     let j = model.solve_legs(&hip, &feet).expect("reachable");
     kin.update(model, &hip, &j.q, &j.qd, &j.qdd);
-    let z = model_zmp(model, &kin.frames, feet[0].p.z).expect("supported");
+    let z = model_zmp(model, &kin.frames, feet[0].p.z()).expect("supported");
     let mut cop = CopAccumulator::default();
     for (i, leg) in model.legs.iter().enumerate() {
         for (k, s) in leg.sensors.iter().enumerate() {
-            cop.add(feet[i].p.x + s.x(), feet[i].p.y + s.y(), forces[i][k], 0.05);
+            cop.add(
+                pta_core::Point2::new(feet[i].p.x() + s.x(), feet[i].p.y() + s.y()),
+                forces[i][k],
+                0.05,
+            );
         }
     }
-    z[0] + cop.cop().map_or(0.0, |c| c.xy[0]) + j.q[2]
+    z.x() + cop.cop().map_or(0.0, |c| c.at.x()) + j.q[2]
 }
 
 /// Foot pressure on flat ground for the walker's own plan: a sole whose target is on the

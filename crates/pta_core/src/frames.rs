@@ -222,6 +222,26 @@ impl<F> Point3<F> {
     }
 }
 
+/// Position, velocity and acceleration of a point in odom: a planned target (hip, sole), or
+/// the base link's origin and the sole frames' origins the leg IK solves for (the walker keeps
+/// the base upright and without yaw, and the feet flat, so none of them rotates).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Motion {
+    pub p: Point3<Odom>,
+    pub v: Vector<Odom>,
+    pub a: Vector<Odom>,
+}
+
+impl Motion {
+    pub fn at_rest(p: Point3<Odom>) -> Motion {
+        Motion {
+            p,
+            v: Vector::default(),
+            a: Vector::default(),
+        }
+    }
+}
+
 /// A leg / foot side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Side {

@@ -28,20 +28,22 @@ pub use config::{
     FeedbackParams, GaitParams, Params, RobotParams, SensorParams, ServoParams, Value, ValueKind,
     DESCRIPTORS, MAX_SENSORS,
 };
-pub use frames::{Base, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY};
+pub use frames::{
+    Base, Motion, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY,
+};
 pub use gait::hermite::{Cubic, Sample};
 pub use gait::planner::{self, StepCommand, StepStart};
-pub use gait::trajectory::{CartesianTargets, Motion, Phase, PhaseKind, Traj3};
+pub use gait::trajectory::{CartesianTargets, Phase, PhaseKind, Traj3};
 pub use robot::{
     check_limits, BodyError, JointInfo, JointTargets, Kinematics, Leg, LegGeometry, LegIkError,
-    LegJoints, LimitError, LinkFrame, ModelError, PlanningLimits, PointMotion, RobotModel,
-    SoleRect, DRIVEN_JOINTS,
+    LegJoints, LimitError, LinkFrame, ModelError, PlanningLimits, RobotModel, SoleRect,
+    DRIVEN_JOINTS,
 };
 pub use walker::mode::Mode;
-pub use walker::optimize::{optimise, point_motion, StepReport};
+pub use walker::optimize::{optimise, StepReport};
 pub use walker::request::Request;
 pub use walker::timeline::{Scheduled, Timeline};
 pub use walker::{
     check_params, Contact, Counters, Event, PressureReject, Setpoint, Status, Touchdown, Walker,
 };
-pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, Xy, MAX_VERTICES};
+pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, MAX_VERTICES};

@@ -9,21 +9,21 @@
 //!
 //! All fixed-capacity: nothing here allocates.
 
-use crate::frames::GRAVITY;
+use crate::frames::{Odom, Point2, GRAVITY};
 use crate::robot::{LinkFrame, RobotModel, SoleRect};
 
 /// Most vertices of a support polygon (two rectangles).
 pub const MAX_VERTICES: usize = 8;
 
-/// A point on the ground plane (x, y) in odom.
-pub type Xy = [f64; 2];
+/// Raw ground-plane coordinates (x, y) in odom, inside this file's geometry only.
+type Xy = [f64; 2];
 
 /// The model ZMP on the horizontal plane z = `ground_z` (Eq. 2-3 generalised to every link):
 ///
 /// x_zmp = (sum m (z'' + g) x - sum m x'' (z - z_g)) / sum m (z'' + g), likewise y.
 ///
 /// None when the robot is in free fall (the vertical force is not positive).
-pub fn model_zmp(model: &RobotModel, frames: &[LinkFrame], ground_z: f64) -> Option<Xy> {
+pub fn model_zmp(model: &RobotModel, frames: &[LinkFrame], ground_z: f64) -> Option<Point2<Odom>> {
     let (mut fz, mut mx, mut my) = (0.0, 0.0, 0.0);
     for (l, f) in model.links.iter().zip(frames) {
         if l.mass == 0.0 {
@@ -35,7 +35,7 @@ pub fn model_zmp(model: &RobotModel, frames: &[LinkFrame], ground_z: f64) -> Opt
         mx += w * f.com.x - l.mass * f.com_a.x * h;
         my += w * f.com.y - l.mass * f.com_a.y * h;
     }
-    (fz > 0.0).then(|| [mx / fz, my / fz])
+    (fz > 0.0).then(|| Point2::new(mx / fz, my / fz))
 }
 
 /// A convex polygon, counter-clockwise, fixed capacity.
@@ -46,9 +46,10 @@ pub struct Polygon {
 }
 
 impl Polygon {
-    /// A sole rectangle placed with its sole frame at (x, y) (feet are kept flat and without
+    /// A sole rectangle placed with its sole frame at `at` (feet are kept flat and without
     /// yaw, so the rectangle stays axis-aligned).
-    pub fn sole(rect: &SoleRect, x: f64, y: f64) -> Polygon {
+    pub fn sole(rect: &SoleRect, at: Point2<Odom>) -> Polygon {
+        let (x, y) = (at.x(), at.y());
         let mut pts = [[0.0; 2]; MAX_VERTICES];
         pts[0] = [x + rect.min_x, y + rect.min_y];
         pts[1] = [x + rect.max_x, y + rect.min_y];
@@ -61,7 +62,7 @@ impl Polygon {
     pub fn hull_of(a: &Polygon, b: &Polygon) -> Polygon {
         let mut all = [[0.0; 2]; 2 * MAX_VERTICES];
         let mut k = 0;
-        for p in a.vertices().iter().chain(b.vertices()) {
+        for p in a.pts[..a.n].iter().chain(&b.pts[..b.n]) {
             all[k] = *p;
             k += 1;
         }
@@ -70,7 +71,7 @@ impl Polygon {
 
     /// Convex hull (Andrew's monotone chain) of at most 2 * MAX_VERTICES points; the slice is
     /// reordered.
-    pub fn hull(points: &mut [Xy]) -> Polygon {
+    fn hull(points: &mut [Xy]) -> Polygon {
         // Insertion sort by (x, y): tiny n, no allocation.
         for i in 1..points.len() {
             let mut j = i;
@@ -102,13 +103,15 @@ impl Polygon {
         Polygon { pts, n }
     }
 
-    pub fn vertices(&self) -> &[Xy] {
-        &self.pts[..self.n]
+    /// The vertices, counter-clockwise.
+    pub fn vertices(&self) -> impl Iterator<Item = Point2<Odom>> + '_ {
+        self.pts[..self.n].iter().map(|&p| Point2::from_xy(p))
     }
 
     /// Signed distance from `p` to the polygon's edge: positive inside (distance to the nearest
     /// edge), negative outside (distance to the polygon).
-    pub fn signed_distance(&self, p: Xy) -> f64 {
+    pub fn signed_distance(&self, p: Point2<Odom>) -> f64 {
+        let p = p.xy();
         let n = self.n;
         if n < 3 {
             return f64::NEG_INFINITY;
@@ -158,13 +161,14 @@ pub struct CopAccumulator {
 /// A centre of pressure and the total normal force behind it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cop {
-    pub xy: Xy,
+    pub at: Point2<Odom>,
     pub force: f64,
 }
 
 impl CopAccumulator {
-    /// Adds a sensor at (x, y) in odom reading `force`; forces below `min_force` are left out.
-    pub fn add(&mut self, x: f64, y: f64, force: f64, min_force: f64) {
+    /// Adds a sensor at `at` reading `force`; forces below `min_force` are left out.
+    pub fn add(&mut self, at: Point2<Odom>, force: f64, min_force: f64) {
+        let (x, y) = (at.x(), at.y());
         if force >= min_force && force > 0.0 {
             self.sum_f += force;
             self.sum_x += force * x;
@@ -179,7 +183,7 @@ impl CopAccumulator {
 
     pub fn cop(&self) -> Option<Cop> {
         (self.sum_f > 0.0).then(|| Cop {
-            xy: [self.sum_x / self.sum_f, self.sum_y / self.sum_f],
+            at: Point2::new(self.sum_x / self.sum_f, self.sum_y / self.sum_f),
             force: self.sum_f,
         })
     }
@@ -206,38 +210,41 @@ mod tests {
 
     #[test]
     fn margin_of_the_eq1_rectangle() {
-        let p = Polygon::sole(&rect(), 0.0, 0.0);
-        assert!((p.signed_distance([0.0, 0.0]) - 0.04).abs() < 1e-15);
-        assert!((p.signed_distance([0.045, 0.0]) - 0.005).abs() < 1e-15);
-        assert!((p.signed_distance([0.06, 0.0]) + 0.01).abs() < 1e-15);
+        let p = Polygon::sole(&rect(), Point2::new(0.0, 0.0));
+        assert!((p.signed_distance(Point2::new(0.0, 0.0)) - 0.04).abs() < 1e-15);
+        assert!((p.signed_distance(Point2::new(0.045, 0.0)) - 0.005).abs() < 1e-15);
+        assert!((p.signed_distance(Point2::new(0.06, 0.0)) + 0.01).abs() < 1e-15);
         // Outside a corner: Euclidean distance to it.
-        assert!((p.signed_distance([0.08, 0.08]) + (0.03f64.hypot(0.04))).abs() < 1e-15);
+        assert!((p.signed_distance(Point2::new(0.08, 0.08)) + (0.03f64.hypot(0.04))).abs() < 1e-15);
     }
 
     #[test]
     fn hull_of_two_soles() {
-        let a = Polygon::sole(&rect(), 0.0, 0.056);
-        let b = Polygon::sole(&rect(), 0.1, -0.056);
+        let a = Polygon::sole(&rect(), Point2::new(0.0, 0.056));
+        let b = Polygon::sole(&rect(), Point2::new(0.1, -0.056));
         let h = Polygon::hull_of(&a, &b);
-        assert_eq!(h.vertices().len(), 6);
+        assert_eq!(h.vertices().count(), 6);
         // The midpoint between the feet is inside the hull but in neither sole.
-        assert!(h.signed_distance([0.05, 0.0]) > 0.0);
-        assert!(a.signed_distance([0.05, 0.0]) < 0.0 && b.signed_distance([0.05, 0.0]) < 0.0);
+        assert!(h.signed_distance(Point2::new(0.05, 0.0)) > 0.0);
+        assert!(
+            a.signed_distance(Point2::new(0.05, 0.0)) < 0.0
+                && b.signed_distance(Point2::new(0.05, 0.0)) < 0.0
+        );
         // The hull contains both soles.
-        for v in a.vertices().iter().chain(b.vertices()) {
-            assert!(h.signed_distance(*v) > -1e-12);
+        for v in a.vertices().chain(b.vertices()) {
+            assert!(h.signed_distance(v) > -1e-12);
         }
     }
 
     #[test]
     fn cop_is_the_force_weighted_mean() {
         let mut c = CopAccumulator::default();
-        c.add(0.04, 0.03, 2.0, 0.1);
-        c.add(0.04, -0.03, 2.0, 0.1);
-        c.add(-0.04, 0.0, 4.0, 0.1);
-        c.add(1.0, 1.0, 0.05, 0.1); // below the threshold: left out
+        c.add(Point2::new(0.04, 0.03), 2.0, 0.1);
+        c.add(Point2::new(0.04, -0.03), 2.0, 0.1);
+        c.add(Point2::new(-0.04, 0.0), 4.0, 0.1);
+        c.add(Point2::new(1.0, 1.0), 0.05, 0.1); // below the threshold: left out
         let cop = c.cop().expect("loaded");
-        assert!((cop.xy[0] - 0.0).abs() < 1e-15 && cop.xy[1].abs() < 1e-15);
+        assert!((cop.at.x() - 0.0).abs() < 1e-15 && cop.at.y().abs() < 1e-15);
         assert_eq!(cop.force, 8.0);
         assert!(CopAccumulator::default().cop().is_none());
     }

@@ -20,8 +20,9 @@
 
 use super::hermite::Cubic;
 use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
-use super::trajectory::{load_on, Axis, Motion, Phase, PhaseKind, Traj3, LOAD_EVEN};
+use super::trajectory::{load_on, Axis, Phase, PhaseKind, Traj3, LOAD_EVEN};
 use crate::config::GaitParams;
+use crate::frames::Motion;
 use crate::frames::{Odom, Point3, Side, Support};
 
 /// What one step should do, already clamped to the allowed range.

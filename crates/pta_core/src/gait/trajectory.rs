@@ -3,7 +3,7 @@
 //! Fixed capacity, no heap: a control tick evaluates these without allocating.
 
 use super::hermite::{Cubic, Sample};
-use crate::frames::{Odom, Point3, Support, Vector};
+use crate::frames::{Motion, Odom, Point3, Support, Vector};
 
 /// Most pieces one axis of one phase needs: the swing foot's z has two (Eq. 21), a late
 /// touchdown adds a three-piece search descent, and a touchdown during it cuts the axis there.
@@ -113,22 +113,7 @@ impl Axis {
     }
 }
 
-/// Position, velocity and acceleration of a point.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Motion {
-    pub p: Point3<Odom>,
-    pub v: Vector<Odom>,
-    pub a: Vector<Odom>,
-}
-
 impl Motion {
-    pub fn at_rest(p: Point3<Odom>) -> Motion {
-        Motion {
-            p,
-            v: Vector::default(),
-            a: Vector::default(),
-        }
-    }
     fn from_samples(x: Sample, y: Sample, z: Sample) -> Motion {
         Motion {
             p: Point3::new(x.p, y.p, z.p),

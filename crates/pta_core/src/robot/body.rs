@@ -1,10 +1,11 @@
 //! Both legs at once: the joint targets that put the base and the two soles where the walk
 //! wants them, checked against the URDF limits.
 
-use super::kinematics::{check_limits, LimitError, PointMotion};
+use super::kinematics::{check_limits, LimitError};
 use super::leg::LegIkError;
 use super::model::RobotModel;
 use crate::config::GaitParams;
+use crate::frames::Motion;
 use crate::frames::Side;
 
 /// Number of driven joints: two legs of five.
@@ -66,8 +67,8 @@ impl RobotModel {
     /// in odom; the result is inside the URDF's position and velocity limits or an error.
     pub fn solve_legs(
         &self,
-        base: &PointMotion,
-        soles: &[PointMotion; 2],
+        base: &Motion,
+        soles: &[Motion; 2],
     ) -> Result<JointTargets, BodyError> {
         let out = self.solve_legs_unchecked(base, soles)?;
         check_limits(self, &out.q, &out.qd)?;
@@ -80,8 +81,8 @@ impl RobotModel {
     /// to the plan at run time).
     pub fn solve_legs_for_planning(
         &self,
-        base: &PointMotion,
-        soles: &[PointMotion; 2],
+        base: &Motion,
+        soles: &[Motion; 2],
         limits: &PlanningLimits,
     ) -> Result<JointTargets, BodyError> {
         let out = self.solve_legs(base, soles)?;
@@ -114,15 +115,19 @@ impl RobotModel {
     /// The IK without the limit check (for reporting how far outside a target is).
     pub fn solve_legs_unchecked(
         &self,
-        base: &PointMotion,
-        soles: &[PointMotion; 2],
+        base: &Motion,
+        soles: &[Motion; 2],
     ) -> Result<JointTargets, BodyError> {
         let mut out = JointTargets::default();
         for leg in &self.legs {
             let s = &soles[leg.side.index()];
             let j = leg
                 .geometry
-                .solve(s.p - base.p, s.v - base.v, s.a - base.a)
+                .solve(
+                    (s.p - base.p).coords,
+                    (s.v - base.v).coords,
+                    (s.a - base.a).coords,
+                )
                 .map_err(|source| BodyError::Unreachable {
                     side: leg.side,
                     source,

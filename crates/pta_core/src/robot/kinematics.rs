@@ -3,17 +3,9 @@
 //! the closed-form leg IK.
 
 use super::model::{Attachment, RobotModel};
+use crate::frames::Motion;
 use nalgebra::{Rotation3, Unit, Vector3};
 use std::sync::Arc;
-
-/// Position, velocity and acceleration of a point in odom: the base link's origin (the walker
-/// keeps the base upright and without yaw, so it does not rotate) or a sole frame's origin.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PointMotion {
-    pub p: Vector3<f64>,
-    pub v: Vector3<f64>,
-    pub a: Vector3<f64>,
-}
 
 /// One link's frame and motion in odom.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,7 +161,7 @@ impl Kinematics {
     pub fn update(
         &mut self,
         model: &RobotModel,
-        base: &PointMotion,
+        base: &Motion,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
@@ -182,9 +174,9 @@ impl Kinematics {
             let parent = match l.parent {
                 Some(p) => self.frames[p],
                 None => LinkFrame {
-                    p: base.p,
-                    v: base.v,
-                    a: base.a,
+                    p: base.p.coords,
+                    v: base.v.coords,
+                    a: base.a.coords,
                     ..LinkFrame::default()
                 },
             };
@@ -226,9 +218,9 @@ impl Kinematics {
         let n = q.len();
         self.update(
             model,
-            &PointMotion {
-                p: base,
-                ..PointMotion::default()
+            &Motion {
+                p: crate::frames::Point3::from_coords(base),
+                ..Motion::default()
             },
             q,
             &zeros[..n],
@@ -314,10 +306,10 @@ mod tests {
     fn dynamics_only_frames_agree_with_the_full_ones() {
         let p = crate::testing::bundled_params().expect("params");
         let m = crate::testing::bundled_model(&p).expect("model");
-        let base = PointMotion {
-            p: Vector3::new(0.01, -0.02, 0.2),
-            v: Vector3::new(0.1, 0.0, -0.02),
-            a: Vector3::new(0.0, 0.3, 0.1),
+        let base = Motion {
+            p: crate::frames::Point3::new(0.01, -0.02, 0.2),
+            v: crate::frames::Vector::new(0.1, 0.0, -0.02),
+            a: crate::frames::Vector::new(0.0, 0.3, 0.1),
         };
         let q: Vec<f64> = (0..10).map(|i| 0.1 * i as f64 - 0.3).collect();
         let qd: Vec<f64> = (0..10).map(|i| 0.5 - 0.07 * i as f64).collect();

@@ -11,6 +11,6 @@ pub mod statics;
 mod urdf;
 
 pub use body::{BodyError, JointTargets, PlanningLimits, DRIVEN_JOINTS};
-pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame, PointMotion};
+pub use kinematics::{check_limits, Kinematics, LimitError, LinkFrame};
 pub use leg::{LegGeometry, LegIkError, LegJoints};
 pub use model::{JointInfo, Leg, ModelError, RobotModel, SoleRect};

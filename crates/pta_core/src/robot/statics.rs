@@ -108,7 +108,7 @@ impl Statics {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::PointMotion;
+    use crate::frames::Motion;
 
     fn setup() -> (RobotModel, Kinematics, Statics) {
         let p = crate::testing::bundled_params().expect("params");
@@ -162,24 +162,24 @@ mod tests {
         let (m, mut k, s) = setup();
         // A pose with the CoM ahead of the stance ankle: the stance ankle pitch must hold the
         // body from tipping forward, and the total about the sole's y axis balances.
-        let base = PointMotion {
-            p: Vector3::new(0.02, 0.05, 0.2),
-            ..PointMotion::default()
+        let base = Motion {
+            p: crate::frames::Point3::new(0.02, 0.05, 0.2),
+            ..Motion::default()
         };
         let soles = [
-            PointMotion {
-                p: Vector3::new(0.0, 0.056, 0.0),
-                ..PointMotion::default()
+            Motion {
+                p: crate::frames::Point3::new(0.0, 0.056, 0.0),
+                ..Motion::default()
             },
-            PointMotion {
-                p: Vector3::new(0.0, -0.056, 0.03),
-                ..PointMotion::default()
+            Motion {
+                p: crate::frames::Point3::new(0.0, -0.056, 0.03),
+                ..Motion::default()
             },
         ];
         let j = m.solve_legs(&base, &soles).expect("pose");
-        k.update_positions(&m, base.p, &j.q);
+        k.update_positions(&m, base.p.coords, &j.q);
         let mut tau = [0.0; 10];
-        let sole_pos = [soles[0].p, soles[1].p];
+        let sole_pos = [soles[0].p.coords, soles[1].p.coords];
         s.torques(&m, &k, &sole_pos, [1.0, 0.0], &mut tau);
         // Whole-robot equilibrium (the reaction at the CoM's projection balances gravity), so
         // the motor torque computed from the foot's side must equal the gravity moment of

@@ -3,10 +3,11 @@
 
 use super::optimize;
 use crate::config::{ConfigError, Params};
+use crate::frames::Motion;
 use crate::frames::{Odom, Point3, Side};
 use crate::gait::planner::{self, StepCommand, StepStart};
-use crate::gait::trajectory::{Motion, PhaseKind, Traj3};
-use crate::robot::{BodyError, Kinematics, PointMotion, RobotModel};
+use crate::gait::trajectory::{PhaseKind, Traj3};
+use crate::robot::{BodyError, Kinematics, RobotModel};
 
 /// The soles' start positions in odom: below the hips, on the ground.
 pub(crate) fn start_feet(model: &RobotModel) -> [Point3<Odom>; 2] {
@@ -47,13 +48,13 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ConfigErr
     let g = &params.gait;
     let feet = start_feet(model);
     let hip = planner::rest_pose(g, feet);
-    let base = PointMotion {
-        p: hip.coords,
-        ..PointMotion::default()
+    let base = Motion {
+        p: hip,
+        ..Motion::default()
     };
-    let soles = feet.map(|f| PointMotion {
-        p: f.coords,
-        ..PointMotion::default()
+    let soles = feet.map(|f| Motion {
+        p: f,
+        ..Motion::default()
     });
     model.solve_legs(&base, &soles).map_err(|e| {
         ConfigError::new(

@@ -11,9 +11,10 @@
 //! them is infeasible. Deterministic, bounded number of evaluations, no allocation.
 
 use crate::config::GaitParams;
+use crate::frames::Motion;
 use crate::gait::planner::{plan_step, DesignBounds, StepCommand, StepDesign, StepStart};
 use crate::gait::trajectory::Phase;
-use crate::robot::{BodyError, Kinematics, PointMotion, RobotModel};
+use crate::robot::{BodyError, Kinematics, RobotModel};
 use crate::zmp::{model_zmp, Polygon};
 use crate::Support;
 
@@ -318,8 +319,8 @@ pub fn sample_margins(
     limits: &crate::robot::PlanningLimits,
 ) -> Result<Margins, BodyError> {
     let c = phase.eval(t);
-    let hip = point_motion(&c.hip);
-    let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+    let hip = c.hip;
+    let feet = c.feet;
     let j = model.solve_legs_for_planning(&hip, &feet, limits)?;
     kin.update(model, &hip, &j.q, &j.qd, &j.qdd);
     let (ground, poly) = support_of(model, phase.support, &feet);
@@ -337,8 +338,8 @@ pub fn sample_margins(
             let (cx, cy) = rect.centre();
             let f = &feet[s.index()].p;
             (
-                rect.half_length() - (z[0] - f.x - cx).abs(),
-                rect.half_width() - (z[1] - f.y - cy).abs(),
+                rect.half_length() - (z.x() - f.x() - cx).abs(),
+                rect.half_width() - (z.y() - f.y() - cy).abs(),
             )
         }
         Support::Both => (signed, signed),
@@ -383,22 +384,13 @@ impl Axis2 {
     }
 }
 
-/// The raw odom motion of a typed one.
-pub fn point_motion(m: &crate::gait::trajectory::Motion) -> PointMotion {
-    PointMotion {
-        p: m.p.coords,
-        v: m.v.coords,
-        a: m.a.coords,
-    }
-}
-
 /// The ground height and support polygon for a support state with the feet at `feet`.
-pub fn support_of(model: &RobotModel, support: Support, feet: &[PointMotion; 2]) -> (f64, Polygon) {
-    let sole = |i: usize| Polygon::sole(&model.legs[i].sole, feet[i].p.x, feet[i].p.y);
+pub fn support_of(model: &RobotModel, support: Support, feet: &[Motion; 2]) -> (f64, Polygon) {
+    let sole = |i: usize| Polygon::sole(&model.legs[i].sole, feet[i].p.xy());
     match support {
-        Support::Single(s) => (feet[s.index()].p.z, sole(s.index())),
+        Support::Single(s) => (feet[s.index()].p.z(), sole(s.index())),
         Support::Both => (
-            0.5 * (feet[0].p.z + feet[1].p.z),
+            0.5 * (feet[0].p.z() + feet[1].p.z()),
             Polygon::hull_of(&sole(0), &sole(1)),
         ),
     }

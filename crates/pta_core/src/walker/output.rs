@@ -5,14 +5,15 @@
 use super::contact::Contact;
 use super::events::Counters;
 use super::feedback::{HipFeedback, ZmpPair};
-use super::optimize::{point_motion, support_of};
+use super::optimize::support_of;
 use super::status::{Setpoint, Status};
 use super::timeline::Timeline;
 use crate::config::Params;
+use crate::frames::Motion;
 use crate::frames::{Point2, Side, Support};
 use crate::gait::trajectory::{CartesianTargets, PhaseKind};
 use crate::robot::statics::Statics;
-use crate::robot::{BodyError, JointTargets, Kinematics, PointMotion, RobotModel, DRIVEN_JOINTS};
+use crate::robot::{BodyError, JointTargets, Kinematics, RobotModel, DRIVEN_JOINTS};
 use crate::zmp::{model_zmp, CopAccumulator};
 
 /// What the outputs are computed from.
@@ -87,8 +88,8 @@ impl Setpoints {
         &mut self,
         model: &RobotModel,
         counters: &mut Counters,
-        hip: &PointMotion,
-        feet: &[PointMotion; 2],
+        hip: &Motion,
+        feet: &[Motion; 2],
         prev: &JointTargets,
     ) -> JointTargets {
         match model.solve_legs(hip, feet) {
@@ -122,8 +123,8 @@ impl Setpoints {
     ) -> (Status, ZmpPair) {
         let model = src.model;
         let (c, support, kind) = src.targets_at(t);
-        let hip = point_motion(&c.hip);
-        let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+        let hip = c.hip;
+        let feet = c.feet;
         let prev = self.previous;
         let joints = self.joints_for(model, counters, &hip, &feet, &prev);
         kin.update(model, &hip, &joints.q, &joints.qd, &joints.qdd);
@@ -136,14 +137,13 @@ impl Setpoints {
                 let forces = src.sensors.forces(Side::BOTH[i]);
                 for (p, &f) in leg.sensors.iter().zip(forces) {
                     acc.add(
-                        feet[i].p.x + p.x(),
-                        feet[i].p.y + p.y(),
+                        Point2::new(feet[i].p.x() + p.x(), feet[i].p.y() + p.y()),
                         f,
                         src.params.sensors.min_force,
                     );
                 }
             }
-            acc.cop().map(|c| c.xy)
+            acc.cop().map(|c| c.at)
         } else {
             None
         };
@@ -159,8 +159,8 @@ impl Setpoints {
         };
         self.previous = joints;
         let zmp = ZmpPair {
-            measured: zmp_measured.map(Point2::from_xy),
-            model: zmp_model.map(Point2::from_xy),
+            measured: zmp_measured,
+            model: zmp_model,
         };
         let status = Status {
             time: t,
@@ -216,13 +216,21 @@ impl Setpoints {
         for k in 1..=n {
             let tk = at(k);
             let (c, _, _) = src.targets_at(tk);
-            let hip = point_motion(&c.hip);
-            let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+            let hip = c.hip;
+            let feet = c.feet;
             let j = self.joints_for(model, counters, &hip, &feet, &prev);
             if stiffness > 0.0 {
                 let load = src.load_at(tk);
-                let soles = [feet[0].p, feet[1].p];
-                offsets.push(self.servo_offset(model, kin, hip.p, &j.q, &soles, load, stiffness));
+                let soles = [feet[0].p.coords, feet[1].p.coords];
+                offsets.push(self.servo_offset(
+                    model,
+                    kin,
+                    hip.p.coords,
+                    &j.q,
+                    &soles,
+                    load,
+                    stiffness,
+                ));
             }
             window.push(Setpoint {
                 time: tk,
@@ -235,12 +243,20 @@ impl Setpoints {
             // central difference, whichever window it is in.
             let tk = at(n + 1);
             let (c, _, _) = src.targets_at(tk);
-            let hip = point_motion(&c.hip);
-            let feet = [point_motion(&c.feet[0]), point_motion(&c.feet[1])];
+            let hip = c.hip;
+            let feet = c.feet;
             let j = self.joints_for(model, counters, &hip, &feet, &prev);
-            let soles = [feet[0].p, feet[1].p];
+            let soles = [feet[0].p.coords, feet[1].p.coords];
             let load = src.load_at(tk);
-            offsets.push(self.servo_offset(model, kin, hip.p, &j.q, &soles, load, stiffness));
+            offsets.push(self.servo_offset(
+                model,
+                kin,
+                hip.p.coords,
+                &j.q,
+                &soles,
+                load,
+                stiffness,
+            ));
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
             for k in 0..window.len() {

@@ -5,9 +5,10 @@
 use super::super::context::{TickContext, TickState};
 use super::super::optimize::DesignSearch;
 use super::super::planning::{drop_lookahead, push_step, run_search};
+use crate::frames::Motion;
 use crate::frames::Side;
 use crate::gait::planner::StepStart;
-use crate::gait::trajectory::{Motion, PhaseKind, Traj3};
+use crate::gait::trajectory::{PhaseKind, Traj3};
 
 #[derive(Clone, Debug, Default)]
 pub struct Standing {
