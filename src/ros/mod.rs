@@ -18,7 +18,7 @@
 //!
 //! ```text
 //! let (ros, rest) = ros_args::parse_args(std::env::args())?;      // rest goes to clap
-//! let stop = runtime::Shutdown::install()?;                      // SIGINT / SIGTERM
+//! let stop = runtime::Shutdown::install()?;                      // SIGINT/TERM/HUP/QUIT
 //! let cfg = runtime::RuntimeConfig::default();                   // control.rate_hz etc.
 //! let mut specs = cfg.param_specs();
 //! specs.extend(my_specs());                                      // ParamSpec: description, range

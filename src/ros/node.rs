@@ -345,8 +345,9 @@ pub struct RosNode {
     param_changes: mpsc::Receiver<Vec<(String, ParamValue)>>,
     logger: RosLogger,
     clock: NodeClock,
-    executor: Arc<smol::Executor<'static>>,
-    stop: Option<smol::channel::Sender<()>>,
+    /// Spawns onto the `ros-executor` thread's runtime.
+    executor: tokio::runtime::Handle,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
     thread: Option<JoinHandle<()>>,
     clock_subscribed: bool,
     /// `/clock` samples as received, kept while a recording wants them (bounded).
@@ -491,21 +492,30 @@ impl RosNode {
         )?;
         let spinner = node.spinner().map_err(err("cannot create the spinner"))?;
 
-        let executor = Arc::new(smol::Executor::new());
-        let (stop_tx, stop_rx) = smol::channel::bounded::<()>(1);
-        executor
-            .spawn(async move {
-                let _ = spinner.spin().await;
-            })
-            .detach();
-        executor.spawn(services.serve()).detach();
-        let ex = Arc::clone(&executor);
+        // A current-thread tokio runtime, driven by the one `ros-executor` thread below. What
+        // runs on it is light: the spinner (graph events), the six parameter services and
+        // `/clock`. All their wake-ups come from RustDDS's own event-loop thread (std Wakers),
+        // so tokio needs neither its I/O driver nor timers. One thread, as with smol before: a
+        // multi-thread runtime's workers would have nothing to parallelise and would only
+        // compete for the 2 cores with the control thread (`runtime.rs`) and RustDDS.
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .build()
+            .map_err(err("cannot create the tokio runtime"))?;
+        let executor = rt.handle().clone();
+        let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+        executor.spawn(async move {
+            let _ = spinner.spin().await;
+        });
+        executor.spawn(services.serve());
         let thread = std::thread::Builder::new()
             .name("ros-executor".into())
             .spawn(move || {
-                smol::block_on(ex.run(async move {
-                    let _ = stop_rx.recv().await;
-                }));
+                // Runs the spawned tasks until `shutdown`; dropping the runtime then drops
+                // (cancels) them, with their DDS readers and servers.
+                rt.block_on(async move {
+                    let _ = stop_rx.await;
+                });
+                drop(rt);
             })
             .map_err(err("cannot start the executor thread"))?;
 
@@ -544,18 +554,16 @@ impl RosNode {
         let sim = self.clock.sim().clone();
         let log = self.clock_log.clone();
         let inner = sub.into_inner();
-        self.executor
-            .spawn(async move {
-                let stream = inner.async_stream();
-                futures::pin_mut!(stream);
-                while let Some(item) = stream.next().await {
-                    if let Ok((c, _)) = item {
-                        sim.update(c.clock);
-                        log.push(c.clock);
-                    }
+        self.executor.spawn(async move {
+            let stream = inner.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(item) = stream.next().await {
+                if let Ok((c, _)) = item {
+                    sim.update(c.clock);
+                    log.push(c.clock);
                 }
-            })
-            .detach();
+            }
+        });
         self.clock_subscribed = true;
         Ok(())
     }
@@ -676,7 +684,7 @@ impl RosNode {
     pub fn shutdown(&mut self) {
         self.clock.sim().interrupt();
         if let Some(s) = self.stop.take() {
-            let _ = s.try_send(());
+            let _ = s.send(());
         }
         self.node.stop_spinner();
         if let Some(t) = self.thread.take() {

@@ -271,7 +271,8 @@ impl ParamServices {
         }
     }
 
-    /// Serves requests until the future is dropped.
+    /// Serves requests until the future is dropped (the node's runtime shuts down) or every
+    /// request stream has ended.
     pub async fn serve(self) {
         let mut get = self.get.receive_request_stream();
         let mut get_types = self.get_types.receive_request_stream();
@@ -279,33 +280,36 @@ impl ParamServices {
         let mut describe = self.describe.receive_request_stream();
         let mut set = self.set.receive_request_stream();
         let mut set_atomic = self.set_atomic.receive_request_stream();
+        // `next()` on these streams is cancel-safe: a branch that loses the race keeps its
+        // request in the DDS reader for the next round. An ended stream is fused (it keeps
+        // answering None), so its branch is disabled; `else` runs once all have ended.
         loop {
-            futures::select! {
-                r = get.select_next_some() => if let Ok((id, req)) = r {
+            tokio::select! {
+                Some(r) = get.next() => if let Ok((id, req)) = r {
                     let resp = self.on_get(req);
                     self.sent("get", self.get.async_send_response(id, resp).await);
                 },
-                r = get_types.select_next_some() => if let Ok((id, req)) = r {
+                Some(r) = get_types.next() => if let Ok((id, req)) = r {
                     let resp = self.on_get_types(req);
                     self.sent("get_types", self.get_types.async_send_response(id, resp).await);
                 },
-                r = list.select_next_some() => if let Ok((id, req)) = r {
+                Some(r) = list.next() => if let Ok((id, req)) = r {
                     let resp = self.on_list(req);
                     self.sent("list", self.list.async_send_response(id, resp).await);
                 },
-                r = describe.select_next_some() => if let Ok((id, req)) = r {
+                Some(r) = describe.next() => if let Ok((id, req)) = r {
                     let resp = self.on_describe(req);
                     self.sent("describe", self.describe.async_send_response(id, resp).await);
                 },
-                r = set.select_next_some() => if let Ok((id, req)) = r {
+                Some(r) = set.next() => if let Ok((id, req)) = r {
                     let resp = self.on_set(req);
                     self.sent("set", self.set.async_send_response(id, resp).await);
                 },
-                r = set_atomic.select_next_some() => if let Ok((id, req)) = r {
+                Some(r) = set_atomic.next() => if let Ok((id, req)) = r {
                     let resp = self.on_set_atomically(req);
                     self.sent("set_atomic", self.set_atomic.async_send_response(id, resp).await);
                 },
-                complete => break,
+                else => break,
             }
         }
     }

@@ -100,8 +100,17 @@ pub trait Controller {
     }
 }
 
-/// SIGINT / SIGTERM. The first one asks the loop to stop; a second SIGINT or SIGTERM ends the
-/// process at once (exit status 1).
+/// SIGINT, SIGTERM, SIGHUP (the terminal went away) and SIGQUIT. The first one asks the loop
+/// to stop, which ends the node cleanly (summary line, a finished bag); a second of any of
+/// them ends the process at once (exit status 1).
+///
+/// Why signal-hook's flags and not tokio's signal support on the `ros-executor` runtime: the
+/// handler only stores to atomics (async-signal-safe, nothing to go wrong in signal context),
+/// and the control thread that must stop reads the flag once a tick anyway. With tokio the
+/// stop would be delivered by a task on the executor thread, so it would depend on that
+/// runtime running and not being stuck (e.g. behind a DDS call), and would need a channel to
+/// the control thread and a second-signal escape hatch outside the runtime; it would also add
+/// tokio's signal driver (and its `signal`/`net` features) for nothing else.
 #[derive(Debug, Clone)]
 pub struct Shutdown {
     signal: Arc<AtomicUsize>,
@@ -109,13 +118,21 @@ pub struct Shutdown {
 }
 
 impl Shutdown {
+    /// The signals that stop the node.
+    pub const SIGNALS: [(i32, &'static str); 4] = [
+        (signal_hook::consts::SIGINT, "SIGINT"),
+        (signal_hook::consts::SIGTERM, "SIGTERM"),
+        (signal_hook::consts::SIGHUP, "SIGHUP"),
+        (signal_hook::consts::SIGQUIT, "SIGQUIT"),
+    ];
+
     pub fn install() -> std::io::Result<Self> {
-        use signal_hook::consts::{SIGINT, SIGTERM};
         let s = Shutdown {
             signal: Arc::new(AtomicUsize::new(0)),
             flag: Arc::new(AtomicBool::new(false)),
         };
-        for sig in [SIGINT, SIGTERM] {
+        for (sig, _) in Self::SIGNALS {
+            // Order matters: the conditional exit sees the flag before this signal sets it.
             signal_hook::flag::register_conditional_shutdown(sig, 1, Arc::clone(&s.flag))?;
             signal_hook::flag::register(sig, Arc::clone(&s.flag))?;
             signal_hook::flag::register_usize(sig, Arc::clone(&s.signal), sig as usize)?;
@@ -139,13 +156,14 @@ impl Shutdown {
         self.flag.load(Ordering::SeqCst)
     }
 
-    /// `SIGINT`, `SIGTERM`, or `request` for a manual stop.
+    /// The signal's name (`SIGINT`, `SIGTERM`, `SIGHUP`, `SIGQUIT`), or `request` for a
+    /// manual stop.
     pub fn reason(&self) -> &'static str {
-        match self.signal.load(Ordering::SeqCst) {
-            x if x == signal_hook::consts::SIGINT as usize => "SIGINT",
-            x if x == signal_hook::consts::SIGTERM as usize => "SIGTERM",
-            _ => "request",
-        }
+        let got = self.signal.load(Ordering::SeqCst);
+        Self::SIGNALS
+            .iter()
+            .find(|(sig, _)| *sig as usize == got)
+            .map_or("request", |(_, name)| name)
     }
 }
 

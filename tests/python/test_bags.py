@@ -330,6 +330,23 @@ def test_kill_9_bag_reads_up_to_the_last_second(ros, node_process, tmp_path):
     assert rep2["ticks_compared"] + rep2["ticks_skipped"] == rep["ticks_compared"] + rep["ticks_skipped"]
 
 
+@pytest.mark.parametrize("sig, name", [(signal.SIGHUP, "SIGHUP"), (signal.SIGQUIT, "SIGQUIT")])
+def test_signal_hup_and_quit_finish_the_bag(ros, node_process, tmp_path, sig, name):
+    """SIGHUP (the terminal closed) and SIGQUIT stop the node as SIGINT does (`live_bag`): exit
+    0, the summary line, and a finished bag (metadata.yaml, readable without recovery)."""
+    bag = tmp_path / "signalled"
+    proc = node_process("--record", bag)
+    ground, _, _ = start_session(ros, proc, live=False)
+    ros.spin_for(1.5)  # more than one chunk flush
+    ground.stop()
+    rc = proc.stop(sig=sig, timeout=20)
+    assert rc == 0 and not proc.killed, f"exit code {rc}\n{proc.describe_output()}"
+    proc.wait_for_output(rf"shutting down on {name}: \d+ ticks", timeout=1.0, stream="stderr")
+    assert (bag / "metadata.yaml").is_file(), f"{name} did not finish the bag"
+    rb = read_rosbags(bag)
+    assert len(rb.get("/joint_trajectory", [])) > 100, {t: len(v) for t, v in rb.items()}
+
+
 def test_replay_and_report_refuse_a_missing_bag_clearly(tmp_path):
     missing = tmp_path / "nope"
     for args in (("replay", missing), ("report", missing, "--out", tmp_path / "o")):

@@ -1348,7 +1348,8 @@ def test_rosout_and_diagnostics_at_1hz(ros, walker):
     print("control loop diagnostics:", loop)
 
 
-@pytest.mark.parametrize("sig, name", [(signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM")])
+@pytest.mark.parametrize("sig, name", [(signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM"),
+                                       (signal.SIGHUP, "SIGHUP"), (signal.SIGQUIT, "SIGQUIT")])
 def test_clean_exit_on_signal(ros, walker, sig, name):
     from rcl_interfaces.msg import Log
     logs = ros.collect(Log, "/rosout", ROSOUT)
