@@ -189,7 +189,11 @@ fn replay(bag: &std::path::Path, verbose: bool, json: bool, max_listed: usize) -
 }
 
 fn run_node(ros: pta_walker::ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
-    use pta_walker::ros::{runtime::Shutdown, walker_node};
+    use pta_walker::ros::{logging, runtime::Shutdown, walker_node};
+    // RustDDS's and ros2-client's `log` records (WARN and up unless --log-level names them).
+    if let Err(e) = logging::install(&ros) {
+        eprintln!("pta_walker: no log backend, dependency warnings are dropped: {e}");
+    }
     let stop = match Shutdown::install() {
         Ok(s) => s,
         Err(e) => {

@@ -8,6 +8,7 @@
 //! | [`qos`] | the QoS of every topic | none |
 //! | [`params`] | parameter descriptors, values and change rules | none |
 //! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
+//! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`runtime`] | the fixed-rate loop around a pure [`runtime::Controller`] | DDS |
@@ -31,6 +32,7 @@
 //! ```
 
 pub mod clock;
+pub mod logging;
 pub mod msgs;
 pub mod node;
 pub mod param_services;

@@ -188,6 +188,13 @@ impl RosLogger {
         if level < i.min || level == LogSeverity::Unset {
             return;
         }
+        self.emit_as(level, &i.name, msg);
+    }
+
+    /// A record of another logger (`name`), already filtered by its own level: a dependency's
+    /// `log` record forwarded by [`super::logging`]. Same stderr format and `/rosout`.
+    pub fn emit_as(&self, level: LogSeverity, name: &str, msg: &str) {
+        let i = &self.inner;
         let stamp = i.clock.now();
         if i.stderr {
             eprintln!(
@@ -195,14 +202,14 @@ impl RosLogger {
                 level.label(),
                 stamp.sec,
                 stamp.nanosec,
-                i.name
+                name
             );
         }
         if let Some(p) = &i.rosout {
             let rec = ros2_client::Log {
                 stamp: ros2_client::builtin_interfaces::Time::new(stamp.sec, stamp.nanosec),
                 level: level as u8,
-                name: i.name.clone(),
+                name: name.to_string(),
                 msg: msg.to_string(),
                 file: String::new(),
                 function: String::new(),
@@ -234,6 +241,11 @@ impl RosLogger {
 
     pub fn name(&self) -> &str {
         &self.inner.name
+    }
+
+    /// Whether both are the same node's logger.
+    pub fn same(&self, other: &RosLogger) -> bool {
+        Arc::ptr_eq(&self.inner, &other.inner)
     }
 }
 
@@ -536,6 +548,7 @@ impl RosNode {
             clock_log: ClockLog::default(),
             context,
         };
+        super::logging::attach(&me.logger);
         for n in notes.iter() {
             me.logger.warn(n);
         }
@@ -682,6 +695,7 @@ impl RosNode {
 
     /// Stops the background thread and leaves the graph.
     pub fn shutdown(&mut self) {
+        super::logging::detach(&self.logger);
         self.clock.sim().interrupt();
         if let Some(s) = self.stop.take() {
             let _ = s.send(());
