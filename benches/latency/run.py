@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
+import dataclasses
 import gc
 import json
 import math
@@ -76,6 +77,8 @@ class Target:
     event: str           # contact | touchdown
     rate: float          # control rate of the node / timer rate of the relay / sensor stream rate
     relay_mode: str = ""  # event | timer
+    binary: str = ""     # node targets: this binary instead of --binary (--binary-b)
+    label: str = ""      # its --label-b; the key is then "<target>@<label>"
 
     @property
     def period(self) -> float:
@@ -89,7 +92,8 @@ class Target:
     def describe(self) -> str:
         if self.kind == "node":
             what = ("swing_contact" if self.event == "contact" else "early touchdown (phase change)")
-            return f"pta_walker {self.rate:g} Hz, {what}"
+            return f"pta_walker {self.rate:g} Hz, {what}" + (f" [{self.label}]" if self.label
+                                                              else "")
         if self.relay_mode == "event":
             return f"rclpy relay, per sample (sensors at {self.rate:g} Hz)"
         return f"rclpy relay, timer {self.rate:g} Hz"
@@ -105,6 +109,17 @@ def all_targets() -> list[Target]:
         out.append(Target(f"relay-event-{r:g}", "relay", "contact", r, "event"))
     for r in RATES:
         out.append(Target(f"relay-timer-{r:g}", "relay", "contact", r, "timer"))
+    return out
+
+
+def with_binary_b(targets: list[Target], binary: str, label: str) -> list[Target]:
+    """Each node target followed by the same target on `binary`, keyed "<key>@<label>", so that
+    within a round the two binaries alternate."""
+    out = []
+    for t in targets:
+        out.append(t)
+        if t.kind == "node":
+            out.append(dataclasses.replace(t, key=f"{t.key}@{label}", binary=binary, label=label))
     return out
 
 
@@ -212,6 +227,8 @@ class Result:
     reflect_kinds: dict = field(default_factory=dict)
     loadavg: list = field(default_factory=list)   # 1-min load average at start and end
     cpu_percent: Optional[float] = None           # the target process, over its lifetime
+    rss_kb: Optional[int] = None                  # its resident set at the end (VmRSS)
+    rss_peak_kb: Optional[int] = None             # its peak resident set (VmHWM)
     probe_cpu_percent: Optional[float] = None     # this process, same interval
 
 
@@ -507,13 +524,26 @@ def cpu_seconds(pid: int) -> Optional[float]:
         return None
 
 
+def rss_kb(pid: int) -> tuple[Optional[int], Optional[int]]:
+    """(VmRSS, VmHWM) of a process in kB, from /proc."""
+    got = {}
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key in ("VmRSS", "VmHWM"):
+                got[key] = int(value.split()[0])
+    except (OSError, ValueError, IndexError):
+        pass
+    return got.get("VmRSS"), got.get("VmHWM")
+
+
 def run_target(t: Target, n_events: int, args, rng: random.Random, log_dir: Path) -> Result:
     with acquire_domain_id() as lease:
         res = Result(t, lease.domain_id)
         res.loadavg.append(loadavg())
         env = {"ROS_DOMAIN_ID": str(lease.domain_id), "RUST_LOG": None}
         if t.kind == "node":
-            proc = NodeProcess(node_args(t), executable=args.binary, env=env,
+            proc = NodeProcess(node_args(t), executable=t.binary or args.binary, env=env,
                                log_dir=log_dir, name=t.key)
         else:
             rargs = [str(HERE / "relay.py"), "--mode", t.relay_mode, "--rate", f"{t.rate:g}",
@@ -551,6 +581,7 @@ def run_target(t: Target, n_events: int, args, rng: random.Random, log_dir: Path
                 cpu = cpu_seconds(proc.pid)
                 if cpu is not None:
                     res.cpu_percent = 100.0 * cpu / (time.monotonic() - started)
+                res.rss_kb, res.rss_peak_kb = rss_kb(proc.pid)
                 res.probe_cpu_percent = (100.0 * (sum(os.times()[:2]) - own0)
                                          / (time.monotonic() - started))
             if probe is not None:
@@ -592,6 +623,7 @@ def summarize(results: list[Result]) -> list[dict]:
             "wall_s": sum(r.wall_s for r in rs), "diagnostics": [r.diagnostics for r in rs],
             "loadavg": [r.loadavg for r in rs],
             "cpu_percent": [r.cpu_percent for r in rs],
+            "rss_kb": [r.rss_kb for r in rs], "rss_peak_kb": [r.rss_peak_kb for r in rs],
             "probe_cpu_percent": [r.probe_cpu_percent for r in rs],
         }
         for r in rs:
@@ -641,6 +673,33 @@ def decomposition(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def comparison(rows: list[dict], label_a: str) -> str:
+    """--binary-b: each node target next to the same target on the second binary."""
+    by_key = {r["target"]: r for r in rows}
+
+    def mean(xs):
+        xs = [x for x in xs if x is not None]
+        return sum(xs) / len(xs) if xs else None
+
+    lines = ["| target | binary | events | p50 [ms] | p99 [ms] | max [ms] | node CPU "
+             "| RSS end / peak [MB] |", "|" + "---|" * 8]
+    for r in rows:
+        if "@" in r["target"] or r["tick_ms"] is None or r["target"].startswith("relay"):
+            continue
+        pair = [(label_a, r)] + [(k.split("@", 1)[1], v) for k, v in by_key.items()
+                                 if k.startswith(r["target"] + "@")]
+        for label, x in pair:
+            lat, cpu = x["latency_ms"], mean(x["cpu_percent"])
+            rss, peak = mean(x.get("rss_kb", [])), mean(x.get("rss_peak_kb", []))
+            lines.append(
+                f"| {r['target']} | {label} | {x['events']} | {fmt(lat.get('p50'))} "
+                f"| {fmt(lat.get('p99'))} | {fmt(lat.get('max'))} "
+                f"| {fmt(cpu, 1) + ' %' if cpu is not None else '-'} "
+                f"| {fmt(rss / 1024 if rss else None, 1)} / "
+                f"{fmt(peak / 1024 if peak else None, 1)} |")
+    return "\n".join(lines)
+
+
 def health(rows: list[dict]) -> str:
     out = []
     for r in rows:
@@ -650,6 +709,7 @@ def health(rows: list[dict]) -> str:
                    f"{r.get('largest_gap_at_s')} s after the first)" if r["state_gaps"] else "")
                 + f", reflected by {r['reflected_by']}, exit {r['exit_codes']}, "
                 f"target CPU {[fmt(c, 0) + ' %' for c in r['cpu_percent']]}, "
+                f"RSS end/peak {[f'{(a or 0) / 1024:.1f}/{(b or 0) / 1024:.1f} MB' for a, b in zip(r.get('rss_kb', []), r.get('rss_peak_kb', []))]}, "
                 f"harness CPU {[fmt(c, 0) + ' %' for c in r['probe_cpu_percent']]}, "
                 f"load average {r['loadavg']}"]
         if r["to_dds_reception_ms"].get("n"):
@@ -688,6 +748,13 @@ def main(argv=None) -> int:
     ap.add_argument("--only", default="", help="comma-separated target keys (default: all)")
     ap.add_argument("--binary", default=str(Path(os.environ.get("PTA_WALKER_BIN") or
                                                  REPO / "target" / "release" / "pta_walker")))
+    ap.add_argument("--binary-b", metavar="PATH",
+                    help="a second pta_walker binary: every node target is also run on it, as "
+                         "<target>@<label-b>, alternating with the first within each round; "
+                         "adds a comparison table")
+    ap.add_argument("--label-b", default="b", help="name of --binary-b in target keys (default b)")
+    ap.add_argument("--label", default="primary",
+                    help="name of --binary in the comparison table (default primary)")
     ap.add_argument("--out", default=str(REPO / "target" / "latency"),
                     help="directory for events.csv, summary.json, table.md and process logs")
     ap.add_argument("--seed", type=int, default=1)
@@ -713,8 +780,10 @@ def main(argv=None) -> int:
         data = json.loads(Path(args.table_from).read_text())
         print(f"machine: {data['meta']['machine']}; scheduling: "
               f"{data['meta'].get('sched', 'other')}; command: {data['meta']['command']}\n")
-        print(table(data["rows"]) + "\n\n" + decomposition(data["rows"]) + "\n\n"
-              + health(data["rows"]))
+        text = table(data["rows"]) + "\n\n" + decomposition(data["rows"])
+        if data["meta"].get("binary_b"):
+            text += "\n\n" + comparison(data["rows"], data["meta"].get("label", "primary"))
+        print(text + "\n\n" + health(data["rows"]))
         return 0
 
     targets = all_targets()
@@ -730,6 +799,13 @@ def main(argv=None) -> int:
         print(f"error: node binary {args.binary} missing or not executable "
               "(build it: cargo build --release, or bash tests/run_all.sh)", file=sys.stderr)
         return 2
+    if args.binary_b:
+        if not os.access(args.binary_b, os.X_OK):
+            print(f"error: --binary-b {args.binary_b} missing or not executable", file=sys.stderr)
+            return 2
+        if not args.label_b or any(c in args.label_b for c in "@, /"):
+            ap.error("--label-b must be non-empty, without '@', ',', '/' or spaces")
+        targets = with_binary_b(targets, str(Path(args.binary_b).resolve()), args.label_b)
 
     if args.sched == "fifo":
         # Set before any thread or child exists: DDS threads and the target processes inherit it.
@@ -783,11 +859,14 @@ def main(argv=None) -> int:
     rows = summarize(results)
     meta = {"machine": machine(), "command": " ".join(["benches/latency/run", *sys.argv[1:]]),
             "events_per_target": args.events, "rounds": args.rounds, "seed": args.seed,
-            "sched": args.sched,
+            "sched": args.sched, "binary": args.binary, "label": args.label,
+            "binary_b": args.binary_b, "label_b": args.label_b if args.binary_b else None,
             "wall_s": time.monotonic() - t_start, "node_args": {
                 t.key: node_args(t) for t in targets if t.kind == "node"}}
     (run_dir / "summary.json").write_text(json.dumps({"meta": meta, "rows": rows}, indent=2))
     text = table(rows) + "\n\n" + decomposition(rows)
+    if args.binary_b:
+        text += "\n\n" + comparison(rows, args.label)
     (run_dir / "table.md").write_text(
         f"machine: {meta['machine']}\nscheduling: {args.sched}\n\n{text}\n\n{health(rows)}\n")
     print()
