@@ -7,6 +7,7 @@
 //! the latest due point and the skipped ones are counted as missed, as rcl timers do. A clock
 //! that goes backwards (simulator reset) restarts the grid and is counted.
 
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -516,6 +517,43 @@ impl Ticker {
         };
         self.index += 1;
         Wait::Tick(tick)
+    }
+}
+
+/// The node's time: system time, or `/clock` while `use_sim_time` is true.
+#[derive(Debug, Clone)]
+pub struct NodeClock {
+    use_sim: Arc<AtomicBool>,
+    sim: SimClock,
+}
+
+impl NodeClock {
+    pub fn new(use_sim: bool) -> Self {
+        NodeClock {
+            use_sim: Arc::new(AtomicBool::new(use_sim)),
+            sim: SimClock::new(),
+        }
+    }
+
+    pub fn use_sim_time(&self) -> bool {
+        self.use_sim.load(Ordering::SeqCst)
+    }
+
+    pub fn set_use_sim_time(&self, on: bool) {
+        self.use_sim.store(on, Ordering::SeqCst);
+    }
+
+    pub fn sim(&self) -> &SimClock {
+        &self.sim
+    }
+
+    /// ROS time now (zero in simulation before the first `/clock`, as rclcpp).
+    pub fn now(&self) -> Time {
+        if self.use_sim_time() {
+            self.sim.now().unwrap_or(Time::ZERO)
+        } else {
+            Time::now_system()
+        }
     }
 }
 

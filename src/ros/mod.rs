@@ -7,6 +7,7 @@
 //! |---|---|---|
 //! | [`qos`] | the QoS of every topic | none |
 //! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
+//! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
@@ -17,7 +18,7 @@
 //!
 //! ```text
 //! let (ros, rest) = ros_args::parse_args(std::env::args())?;      // rest goes to clap
-//! let stop = runtime::Shutdown::install()?;                      // SIGINT / SIGTERM
+//! let stop = runtime::Shutdown::install()?;                      // SIGINT/TERM/HUP/QUIT
 //! let cfg = runtime::RuntimeConfig::default();                   // control.rate_hz etc.
 //! let mut specs = cfg.param_specs();
 //! specs.extend(my_specs());                                      // ParamSpec: description, range
@@ -30,8 +31,12 @@
 //! ```
 
 pub mod clock;
+pub mod error;
+pub mod logger;
+pub mod logging;
 pub mod node;
 pub mod param_services;
+pub mod param_wire;
 pub mod qos;
 pub mod runtime;
 pub mod walker_node;

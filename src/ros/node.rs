@@ -11,7 +11,7 @@
 use std::fmt;
 use std::net::{IpAddr, Ipv4Addr};
 use std::path::Path;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{mpsc, Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -23,24 +23,14 @@ use rustdds::DomainParticipantBuilder;
 use serde::de::DeserializeOwned;
 use serde::Serialize;
 
-use super::clock::SimClock;
+use super::clock::NodeClock;
+use super::error::NodeError;
+use super::logger::RosLogger;
 use super::param_services::ParamServices;
 use super::qos;
 use crate::bridge::param_table::{ParamSpec, ParamTable, Validator};
 use crate::msgs::{Clock, RosMessage, Time};
 use ros_args::{LogSeverity, NodeIdentity, ParamValue, RosArgs};
-
-/// Something that stops the node from starting, with a message for the user.
-#[derive(Debug)]
-pub struct NodeError(pub String);
-
-impl fmt::Display for NodeError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for NodeError {}
 
 fn err<E: fmt::Display>(what: &str) -> impl FnOnce(E) -> NodeError + '_ {
     move |e| NodeError(format!("{what}: {e}"))
@@ -128,113 +118,6 @@ pub fn make_context(domain_id: u16, range: DiscoveryRange) -> Result<Context, No
         .build()
         .map_err(err("cannot create the DDS participant"))?;
     Context::from_domain_participant(dp).map_err(err("cannot create the ROS context"))
-}
-
-/// The node's time: system time, or `/clock` while `use_sim_time` is true.
-#[derive(Debug, Clone)]
-pub struct NodeClock {
-    use_sim: Arc<AtomicBool>,
-    sim: SimClock,
-}
-
-impl NodeClock {
-    pub fn new(use_sim: bool) -> Self {
-        NodeClock {
-            use_sim: Arc::new(AtomicBool::new(use_sim)),
-            sim: SimClock::new(),
-        }
-    }
-
-    pub fn use_sim_time(&self) -> bool {
-        self.use_sim.load(Ordering::SeqCst)
-    }
-
-    pub fn set_use_sim_time(&self, on: bool) {
-        self.use_sim.store(on, Ordering::SeqCst);
-    }
-
-    pub fn sim(&self) -> &SimClock {
-        &self.sim
-    }
-
-    /// ROS time now (zero in simulation before the first `/clock`, as rclcpp).
-    pub fn now(&self) -> Time {
-        if self.use_sim_time() {
-            self.sim.now().unwrap_or(Time::ZERO)
-        } else {
-            Time::now_system()
-        }
-    }
-}
-
-/// Logging to stderr (rclcpp's console format) and `/rosout`.
-#[derive(Clone)]
-pub struct RosLogger {
-    inner: Arc<LoggerInner>,
-}
-
-struct LoggerInner {
-    rosout: Option<Publisher<ros2_client::Log>>,
-    name: String,
-    min: LogSeverity,
-    stderr: bool,
-    clock: NodeClock,
-    dropped: AtomicU64,
-}
-
-impl RosLogger {
-    pub fn log(&self, level: LogSeverity, msg: &str) {
-        let i = &self.inner;
-        if level < i.min || level == LogSeverity::Unset {
-            return;
-        }
-        let stamp = i.clock.now();
-        if i.stderr {
-            eprintln!(
-                "[{}] [{}.{:09}] [{}]: {msg}",
-                level.label(),
-                stamp.sec,
-                stamp.nanosec,
-                i.name
-            );
-        }
-        if let Some(p) = &i.rosout {
-            let rec = ros2_client::Log {
-                stamp: ros2_client::builtin_interfaces::Time::new(stamp.sec, stamp.nanosec),
-                level: level as u8,
-                name: i.name.clone(),
-                msg: msg.to_string(),
-                file: String::new(),
-                function: String::new(),
-                line: 0,
-            };
-            if p.publish(rec).is_err() {
-                i.dropped.fetch_add(1, Ordering::Relaxed);
-            }
-        }
-    }
-
-    pub fn debug(&self, msg: &str) {
-        self.log(LogSeverity::Debug, msg);
-    }
-    pub fn info(&self, msg: &str) {
-        self.log(LogSeverity::Info, msg);
-    }
-    pub fn warn(&self, msg: &str) {
-        self.log(LogSeverity::Warn, msg);
-    }
-    pub fn error(&self, msg: &str) {
-        self.log(LogSeverity::Error, msg);
-    }
-
-    /// Log records `/rosout` refused (its reliable window was full).
-    pub fn dropped(&self) -> u64 {
-        self.inner.dropped.load(Ordering::Relaxed)
-    }
-
-    pub fn name(&self) -> &str {
-        &self.inner.name
-    }
 }
 
 /// A publisher on a resolved topic that never blocks and counts what it could not send.
@@ -345,8 +228,9 @@ pub struct RosNode {
     param_changes: mpsc::Receiver<Vec<(String, ParamValue)>>,
     logger: RosLogger,
     clock: NodeClock,
-    executor: Arc<smol::Executor<'static>>,
-    stop: Option<smol::channel::Sender<()>>,
+    /// Spawns onto the `ros-executor` thread's runtime.
+    executor: tokio::runtime::Handle,
+    stop: Option<tokio::sync::oneshot::Sender<()>>,
     thread: Option<JoinHandle<()>>,
     clock_subscribed: bool,
     /// `/clock` samples as received, kept while a recording wants them (bounded).
@@ -465,18 +349,14 @@ impl RosNode {
         } else {
             None
         };
-        let logger = RosLogger {
-            inner: Arc::new(LoggerInner {
-                rosout,
-                name: identity.logger_name(),
-                min: args
-                    .level_for(&identity.logger_name())
-                    .unwrap_or(LogSeverity::Info),
-                stderr: args.stdout_logs != Some(false),
-                clock: clock.clone(),
-                dropped: AtomicU64::new(0),
-            }),
-        };
+        let logger = RosLogger::new(
+            rosout,
+            identity.logger_name(),
+            args.level_for(&identity.logger_name())
+                .unwrap_or(LogSeverity::Info),
+            args.stdout_logs != Some(false),
+            clock.clone(),
+        );
 
         let params = Arc::new(Mutex::new(table));
         let (tx, rx) = mpsc::channel();
@@ -491,21 +371,30 @@ impl RosNode {
         )?;
         let spinner = node.spinner().map_err(err("cannot create the spinner"))?;
 
-        let executor = Arc::new(smol::Executor::new());
-        let (stop_tx, stop_rx) = smol::channel::bounded::<()>(1);
-        executor
-            .spawn(async move {
-                let _ = spinner.spin().await;
-            })
-            .detach();
-        executor.spawn(services.serve()).detach();
-        let ex = Arc::clone(&executor);
+        // A current-thread tokio runtime, driven by the one `ros-executor` thread below. What
+        // runs on it is light: the spinner (graph events), the six parameter services and
+        // `/clock`. All their wake-ups come from RustDDS's own event-loop thread (std Wakers),
+        // so tokio needs neither its I/O driver nor timers. One thread, as with smol before: a
+        // multi-thread runtime's workers would have nothing to parallelise and would only
+        // compete for the 2 cores with the control thread (`runtime.rs`) and RustDDS.
+        let rt = tokio::runtime::Builder::new_current_thread()
+            .build()
+            .map_err(err("cannot create the tokio runtime"))?;
+        let executor = rt.handle().clone();
+        let (stop_tx, stop_rx) = tokio::sync::oneshot::channel::<()>();
+        executor.spawn(async move {
+            let _ = spinner.spin().await;
+        });
+        executor.spawn(services.serve());
         let thread = std::thread::Builder::new()
             .name("ros-executor".into())
             .spawn(move || {
-                smol::block_on(ex.run(async move {
-                    let _ = stop_rx.recv().await;
-                }));
+                // Runs the spawned tasks until `shutdown`; dropping the runtime then drops
+                // (cancels) them, with their DDS readers and servers.
+                rt.block_on(async move {
+                    let _ = stop_rx.await;
+                });
+                drop(rt);
             })
             .map_err(err("cannot start the executor thread"))?;
 
@@ -526,6 +415,7 @@ impl RosNode {
             clock_log: ClockLog::default(),
             context,
         };
+        super::logging::attach(&me.logger);
         for n in notes.iter() {
             me.logger.warn(n);
         }
@@ -544,18 +434,16 @@ impl RosNode {
         let sim = self.clock.sim().clone();
         let log = self.clock_log.clone();
         let inner = sub.into_inner();
-        self.executor
-            .spawn(async move {
-                let stream = inner.async_stream();
-                futures::pin_mut!(stream);
-                while let Some(item) = stream.next().await {
-                    if let Ok((c, _)) = item {
-                        sim.update(c.clock);
-                        log.push(c.clock);
-                    }
+        self.executor.spawn(async move {
+            let stream = inner.async_stream();
+            futures::pin_mut!(stream);
+            while let Some(item) = stream.next().await {
+                if let Ok((c, _)) = item {
+                    sim.update(c.clock);
+                    log.push(c.clock);
                 }
-            })
-            .detach();
+            }
+        });
         self.clock_subscribed = true;
         Ok(())
     }
@@ -674,9 +562,10 @@ impl RosNode {
 
     /// Stops the background thread and leaves the graph.
     pub fn shutdown(&mut self) {
+        super::logging::detach(&self.logger);
         self.clock.sim().interrupt();
         if let Some(s) = self.stop.take() {
-            let _ = s.try_send(());
+            let _ = s.send(());
         }
         self.node.stop_spinner();
         if let Some(t) = self.thread.take() {

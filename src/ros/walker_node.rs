@@ -8,7 +8,8 @@
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-use super::node::{NodeSetup, RosLogger, RosNode};
+use super::logger::RosLogger;
+use super::node::{NodeSetup, RosNode};
 use super::runtime::{RunSummary, Runtime, RuntimeConfig, Shutdown};
 use crate::bridge::walker_controller::{
     param_specs, params_from_set, validator, WalkerController, WalkerLog, GROUPS,
