@@ -116,6 +116,22 @@ fn severity(level: log::Level) -> LogSeverity {
     }
 }
 
+/// Dependency records whose level says more than they mean: (target prefix, text, the level
+/// they get here). ros2-client 0.12.1 logs an ERROR "get_subscription_count: Publisher ... not
+/// known to node" (and its get_publisher_count twin) whenever a publisher or subscription has
+/// matched nothing yet, and returns 0, which is the right count; the runtime asks for the
+/// counts once a second for `/diagnostics`.
+const DEMOTED: &[(&str, &str, LogSeverity)] =
+    &[("ros2_client::node", "not known to node", LogSeverity::Debug)];
+
+/// A record's level after [`DEMOTED`].
+fn effective_severity(level: log::Level, target: &str, text: &str) -> LogSeverity {
+    DEMOTED
+        .iter()
+        .find(|(t, m, _)| target.starts_with(t) && text.contains(m))
+        .map_or(severity(level), |(_, _, l)| *l)
+}
+
 /// The ROS logger name of a `log` target.
 pub fn logger_name(target: &str) -> String {
     target.replace("::", ".")
@@ -247,10 +263,15 @@ impl log::Log for Backend {
         if !self.enabled(r.metadata()) {
             return;
         }
+        let text = r.args().to_string();
+        let severity = effective_severity(r.level(), r.target(), &text);
+        if severity < self.levels.threshold(r.target()) {
+            return;
+        }
         let rec = Record {
-            severity: severity(r.level()),
+            severity,
             target: r.target().to_string(),
-            text: r.args().to_string(),
+            text,
         };
         match self.tx.try_send(Msg::Record(rec)) {
             Ok(()) | Err(TrySendError::Disconnected(_)) => {}
@@ -485,5 +506,22 @@ mod tests {
         assert!(!c.enabled(log::Level::Info, "ros2_client::node"));
         assert_eq!(c.max_level(), log::LevelFilter::Debug);
         assert_eq!(logger_name("rustdds::rtps::writer"), "rustdds.rtps.writer");
+    }
+
+    #[test]
+    fn a_count_of_nothing_matched_is_no_error() {
+        let text = "get_subscription_count: Publisher GUID {..} not known to node.";
+        assert_eq!(
+            effective_severity(log::Level::Error, "ros2_client::node", text),
+            LogSeverity::Debug
+        );
+        assert_eq!(
+            effective_severity(log::Level::Error, "ros2_client::node", "something else"),
+            LogSeverity::Error
+        );
+        assert_eq!(
+            effective_severity(log::Level::Warn, "rustdds::rtps::writer", text),
+            LogSeverity::Warn
+        );
     }
 }
