@@ -7,8 +7,8 @@
 #   3. msgs           builds and installs msg/ (pta_walker_msgs) into the venv prefix, build dir
 #                     target/msg_build (rebuilt when msg/ or the venv changes; stamp
 #                     .venv/.pta_msgs.stamp)
-#   4. cargo build    cargo build --release --all-targets
-#   5. cargo test     cargo test --release (reuses the release build of stage 4)
+#   4. cargo build    cargo build --release --workspace --all-targets
+#   5. cargo test     cargo test --release --workspace (every crate; reuses the build of stage 4)
 #   6. pytest         the rclpy integration tests (tests/python) and the simulator (tests/sim)
 # Any failure stops the run with a non-zero exit. pytest must run at least one test, and a
 # skipped (or xfailed) test counts as a failure.
@@ -196,7 +196,7 @@ stage_msgs() {
 CARGO_LOCKED=()
 stage_cargo_build() {
   if [[ -f Cargo.lock ]]; then CARGO_LOCKED=(--locked); fi
-  cargo build --release --all-targets "${CARGO_LOCKED[@]}"
+  cargo build --release --workspace --all-targets "${CARGO_LOCKED[@]}"
 }
 
 RUST_PASSED=0 RUST_FAILED=0 RUST_IGNORED=0
@@ -206,7 +206,7 @@ stage_cargo_test() {
   # cores); property tests also run faster optimised.
   mkdir -p "$REPORT_DIR"
   local log="$REPORT_DIR/cargo-test.log"
-  cargo test --release "${CARGO_LOCKED[@]}" 2>&1 | tee "$log"
+  cargo test --release --workspace "${CARGO_LOCKED[@]}" 2>&1 | tee "$log"
   read -r RUST_PASSED RUST_FAILED RUST_IGNORED < <(awk '
     /^test result:/ { for (i = 1; i <= NF; i++) {
         if ($(i+1) ~ /^passed/) p += $i; if ($(i+1) ~ /^failed/) f += $i; if ($(i+1) ~ /^ignored/) g += $i } }

@@ -1,4 +1,4 @@
-//! Helpers shared by the integration tests. Deliberately independent of `pta_walker::robot`:
+//! Helpers shared by the integration tests. Deliberately independent of pta_core's robot model:
 //! the forward kinematics here is written from the URDF text with urdf-rs and nalgebra only,
 //! so it checks the crate's kinematics rather than repeating them.
 #![allow(dead_code)]
@@ -8,7 +8,9 @@ pub mod cdr;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 
-pub const URDF_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/urdf/dany_walker.urdf");
+/// The bundled URDF's text (a path relative to this file: the node crate's tests and
+/// pta_core's property tests both include this module).
+pub const URDF_TEXT: &str = include_str!("../../urdf/dany_walker.urdf");
 
 /// A URDF read independently of the crate.
 pub struct Urdf {
@@ -18,7 +20,7 @@ pub struct Urdf {
 impl Urdf {
     pub fn bundled() -> Urdf {
         Urdf {
-            robot: urdf_rs::read_file(URDF_PATH).expect("bundled URDF parses"),
+            robot: urdf_rs::read_from_string(URDF_TEXT).expect("bundled URDF parses"),
         }
     }
 

@@ -14,6 +14,10 @@
 #![doc = ""]
 #![doc = include_str!("../README.md")]
 
+// `pta_core::` paths inside the crate too, so that src/testing.rs serves the unit tests and the
+// property tests (tests/properties.rs) alike.
+extern crate self as pta_core;
+
 mod config;
 mod frames;
 mod gait;

@@ -1,7 +1,8 @@
-//! Test support: the node's bundled parameter file (`params/dany_walker.yaml`) as a
-//! configuration, read with the parameter-file grammar crate (a dev-dependency only).
+//! Test support, for the unit tests and (included by path) the property tests: the node's
+//! bundled parameter file (`params/dany_walker.yaml`) as a configuration, read with the
+//! parameter-file grammar crate (a dev-dependency only), and the bundled URDF as a model.
 
-use crate::config::{Params, Value};
+use pta_core::{ModelError, Params, RobotModel, Value};
 
 /// The bundled Dany Walker parameters, as the node loads them for `/pta_walker`.
 pub(crate) fn bundled_params() -> Result<Params, String> {
@@ -28,9 +29,7 @@ pub(crate) fn bundled_params() -> Result<Params, String> {
 }
 
 /// The bundled Dany Walker URDF as a model for `params`.
-pub(crate) fn bundled_model(
-    params: &Params,
-) -> Result<crate::robot::RobotModel, crate::robot::ModelError> {
+pub(crate) fn bundled_model(params: &Params) -> Result<RobotModel, ModelError> {
     let urdf = include_str!("../../../urdf/dany_walker.urdf");
-    crate::robot::RobotModel::from_urdf_str(urdf, "urdf/dany_walker.urdf", params)
+    RobotModel::from_urdf_str(urdf, "urdf/dany_walker.urdf", params)
 }

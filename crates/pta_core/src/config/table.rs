@@ -32,8 +32,7 @@ macro_rules! param_table {
             pub fn set(&mut self, name: &str, value: &Value) -> Result<(), ConfigError> {
                 match name {
                     $( $name => {
-                        let v: $ty = <$ty as Setting>::from_value(value)
-                            .map_err(|r| ConfigError::new(name, r))?;
+                        let v: $ty = <$ty as Setting>::from_value(name, value)?;
                         let range: Option<(f64, f64)> = $range;
                         check_range(name, Setting::as_number(&v), range)?;
                         self.$($path).+ = v;

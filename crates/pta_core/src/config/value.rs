@@ -81,14 +81,14 @@ impl ConfigError {
 pub(super) trait Setting: Sized {
     const KIND: ValueKind;
     fn to_value(&self) -> Value;
-    fn from_value(v: &Value) -> Result<Self, String>;
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError>;
     fn as_number(&self) -> Option<f64> {
         None
     }
 }
 
-fn type_mismatch(expected: ValueKind, v: &Value) -> String {
-    format!("expected a {}, got {v}", expected.name())
+fn type_mismatch(key: &str, expected: ValueKind, v: &Value) -> ConfigError {
+    ConfigError::new(key, format!("expected a {}, got {v}", expected.name()))
 }
 
 impl Setting for f64 {
@@ -96,21 +96,22 @@ impl Setting for f64 {
     fn to_value(&self) -> Value {
         Value::Double(*self)
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         // As rclcpp: the type must match, an integer is not taken for a double.
         let x = match v {
             Value::Double(d) => *d,
             Value::Integer(i) => {
-                return Err(format!(
-                    "expected a double, got the integer {i} (write {i}.0 for a double)"
+                return Err(ConfigError::new(
+                    key,
+                    format!("expected a double, got the integer {i} (write {i}.0 for a double)"),
                 ))
             }
-            _ => return Err(type_mismatch(Self::KIND, v)),
+            _ => return Err(type_mismatch(key, Self::KIND, v)),
         };
         if x.is_finite() {
             Ok(x)
         } else {
-            Err(format!("{x} is not a finite number"))
+            Err(ConfigError::new(key, format!("{x} is not a finite number")))
         }
     }
     fn as_number(&self) -> Option<f64> {
@@ -123,12 +124,12 @@ impl Setting for u32 {
     fn to_value(&self) -> Value {
         Value::Integer(i64::from(*self))
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         match v {
-            Value::Integer(i) => {
-                u32::try_from(*i).map_err(|_| format!("{i} is not a non-negative 32-bit integer"))
-            }
-            _ => Err(type_mismatch(Self::KIND, v)),
+            Value::Integer(i) => u32::try_from(*i).map_err(|_| {
+                ConfigError::new(key, format!("{i} is not a non-negative 32-bit integer"))
+            }),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }
     fn as_number(&self) -> Option<f64> {
@@ -141,10 +142,10 @@ impl Setting for bool {
     fn to_value(&self) -> Value {
         Value::Bool(*self)
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         match v {
             Value::Bool(b) => Ok(*b),
-            _ => Err(type_mismatch(Self::KIND, v)),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }
 }
@@ -154,10 +155,10 @@ impl Setting for String {
     fn to_value(&self) -> Value {
         Value::String(self.clone())
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         match v {
             Value::String(s) => Ok(s.clone()),
-            _ => Err(type_mismatch(Self::KIND, v)),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }
 }
@@ -167,10 +168,10 @@ impl Setting for Vec<String> {
     fn to_value(&self) -> Value {
         Value::StringArray(self.clone())
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         match v {
             Value::StringArray(s) => Ok(s.clone()),
-            _ => Err(type_mismatch(Self::KIND, v)),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }
 }
@@ -180,12 +181,15 @@ impl Setting for Side {
     fn to_value(&self) -> Value {
         Value::String(self.name().to_string())
     }
-    fn from_value(v: &Value) -> Result<Self, String> {
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
         match v {
             Value::String(s) if s == "left" => Ok(Side::Left),
             Value::String(s) if s == "right" => Ok(Side::Right),
-            Value::String(s) => Err(format!("{s:?} is neither \"left\" nor \"right\"")),
-            _ => Err(type_mismatch(Self::KIND, v)),
+            Value::String(s) => Err(ConfigError::new(
+                key,
+                format!("{s:?} is neither \"left\" nor \"right\""),
+            )),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }
 }

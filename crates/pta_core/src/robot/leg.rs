@@ -38,6 +38,7 @@ pub struct LegJoints {
 
 /// The target cannot be reached by the leg at all.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum LegIkError {
     #[error("ankle {distance:.4} m from the hip, beyond the leg's reach {reach:.4} m")]
     TooFar { distance: f64, reach: f64 },

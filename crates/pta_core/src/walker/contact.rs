@@ -9,6 +9,7 @@ use crate::robot::RobotModel;
 
 /// Why a foot-pressure reading was dropped.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum PressureReject {
     #[error("{got} forces where the {side} sole has {expected} sensors")]
     WrongLength {

@@ -1,6 +1,10 @@
 //! Property tests over random valid parameters and random poses.
 
+// The independent URDF forward kinematics shared with the node crate's tests.
+#[path = "../../../tests/common/mod.rs"]
 mod common;
+#[path = "../src/testing.rs"]
+mod testing;
 
 use common::Urdf;
 use proptest::prelude::*;
@@ -14,11 +18,8 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 fn model_and_params() -> (Arc<RobotModel>, Params) {
-    let p = pta_walker::bridge::params::bundled().expect("params");
-    (
-        Arc::new(pta_walker::bridge::load_model(&p).expect("model")),
-        p,
-    )
+    let p = testing::bundled_params().expect("params");
+    (Arc::new(testing::bundled_model(&p).expect("model")), p)
 }
 
 fn close(a: &Motion, b: &Motion, tol: f64) -> Result<(), String> {
@@ -249,7 +250,7 @@ fn urdf_masses_match_table_1() {
         let l = find_link(link);
         assert_eq!(l.inertial.origin.xyz[2], -0.055, "{link}");
     }
-    let leg = model.leg(pta_walker::Side::Left);
+    let leg = model.leg(pta_core::Side::Left);
     assert_eq!((leg.geometry.thigh, leg.geometry.shank), (0.11, 0.11));
     assert!((model.foot_separation() - 0.112).abs() < 1e-12);
     assert_eq!(
