@@ -90,14 +90,9 @@ impl LateDescent {
         local: f64,
     ) -> Descent {
         let swing = self.swing;
-        let loaded = ctx.sensors.loaded(swing);
-        if !loaded {
-            self.swing_released = true;
-        }
-        let c = &ctx.params.contact;
-        let min_t = c.min_swing_fraction * self.nominal;
-        if loaded && local < cur.phase.duration {
-            let early = local < self.nominal && self.swing_released && local >= min_t;
+        let sole = swing::read_sole(ctx, swing, &mut self.swing_released, self.nominal, local);
+        if sole.loaded && local < cur.phase.duration {
+            let early = sole.early;
             let late = local >= self.nominal;
             if early || late {
                 let kind = if early {

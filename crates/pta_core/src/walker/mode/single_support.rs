@@ -63,14 +63,10 @@ impl SingleSupport {
         local: f64,
     ) -> Swing {
         let swing = self.swing;
-        let loaded = ctx.sensors.loaded(swing);
-        if !loaded {
-            self.swing_released = true;
-        }
+        let sole = swing::read_sole(ctx, swing, &mut self.swing_released, self.nominal, local);
         let c = &ctx.params.contact;
-        let min_t = c.min_swing_fraction * self.nominal;
-        if loaded && local < cur.phase.duration {
-            if local < self.nominal && self.swing_released && local >= min_t {
+        if sole.loaded && local < cur.phase.duration {
+            if sole.early {
                 return Swing::Ended(swing::touchdown_now(st, swing, Touchdown::Early, local));
             }
             return Swing::Swinging(self);

@@ -13,6 +13,35 @@ pub(super) struct Ended {
     pub replanned: bool,
 }
 
+/// The swing sole's reading this tick, for the touchdown decisions of the single-support modes.
+pub(super) struct SoleReading {
+    pub loaded: bool,
+    /// A load now is an early touchdown: before the planned end `nominal`, after
+    /// `contact.min_swing_fraction` of it, and after the sole was seen unloaded (a load before
+    /// that is the weight it carried at lift-off).
+    pub early: bool,
+}
+
+/// Reads the swing sole `local` seconds into a single support planned for `nominal` seconds;
+/// `released` becomes true once the sole is seen unloaded.
+pub(super) fn read_sole(
+    ctx: &TickContext,
+    swing: Side,
+    released: &mut bool,
+    nominal: f64,
+    local: f64,
+) -> SoleReading {
+    let loaded = ctx.sensors.loaded(swing);
+    if !loaded {
+        *released = true;
+    }
+    let min_t = ctx.params.contact.min_swing_fraction * nominal;
+    SoleReading {
+        loaded,
+        early: local < nominal && *released && local >= min_t,
+    }
+}
+
 /// Open loop: the single support has run its planned time (reported every tick from its end
 /// until the next phase takes over).
 pub(super) fn timed_touchdown(
