@@ -158,13 +158,11 @@ impl Walker {
     /// take effect at the next tick; gait and command parameters at the next step boundary (at
     /// once when standing). On error nothing changes.
     pub fn set_params(&mut self, new: Params) -> Result<(), ConfigError> {
-        for d in crate::config::DESCRIPTORS.iter().filter(|d| d.read_only) {
-            if new.get(d.name) != self.params.get(d.name) {
-                return Err(ConfigError::new(
-                    d.name,
-                    "is read-only while the node runs (restart with the new value)",
-                ));
-            }
+        if let Some(key) = self.params.read_only_change(&new) {
+            return Err(ConfigError::new(
+                key,
+                "is read-only while the node runs (restart with the new value)",
+            ));
         }
         check_params(&self.model, &new)?;
         self.set_params_checked(new);
