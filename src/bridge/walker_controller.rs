@@ -496,6 +496,7 @@ impl Controller for WalkerController {
             KeyValue::new("accepted_pressure", c.accepted_pressure),
             KeyValue::new("clamped_setpoints", c.clamped_setpoints),
             KeyValue::new("unreachable_setpoints", c.unreachable_setpoints),
+            KeyValue::new("rate_limited_setpoints", c.rate_limited_setpoints),
             KeyValue::new("synchronous_searches", c.synchronous_searches),
         ];
         if let Some(r) = &self.last_rejection {

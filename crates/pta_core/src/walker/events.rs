@@ -50,6 +50,9 @@ pub struct Counters {
     pub clamped_setpoints: u64,
     /// Setpoints whose targets the legs could not reach (the previous setpoint was held).
     pub unreachable_setpoints: u64,
+    /// Window points moved back within the joints' velocity limits (a target that jumped, or
+    /// came back within reach after being held).
+    pub rate_limited_setpoints: u64,
     pub rejected_wrong_length: u64,
     pub rejected_not_finite: u64,
     pub rejected_negative: u64,

@@ -54,6 +54,9 @@ pub struct Setpoints {
     window: Vec<Setpoint>,
     /// Servo-sag offsets of the current window (now, then each point); reused.
     servo_offsets: Vec<[f64; DRIVEN_JOINTS]>,
+    /// Time and positions of the previous window's first point: where the joints are being
+    /// sent now, from which the next window may move only as fast as the velocity limits allow.
+    anchor: Option<(f64, [f64; DRIVEN_JOINTS])>,
 }
 
 impl Setpoints {
@@ -64,6 +67,7 @@ impl Setpoints {
             statics: Statics::new(model),
             window: Vec::with_capacity(window_points),
             servo_offsets: Vec::with_capacity(window_points + 1),
+            anchor: None,
         }
     }
 
@@ -273,6 +277,8 @@ impl Setpoints {
             }
         }
         self.servo_offsets = offsets;
+        let anchor = self.anchor.unwrap_or((t, joints.q));
+        self.anchor = limit_rates(model, anchor, &mut window, counters);
         self.window = window;
     }
 
@@ -293,4 +299,49 @@ impl Setpoints {
         self.statics.torques(model, kin, soles, load, &mut tau);
         tau.map(|t| t / stiffness)
     }
+}
+
+/// Keeps the window reachable at the joints' velocity limits, whatever the targets did: from
+/// `anchor` (the previous window's first point) each point may move at most `velocity * span`
+/// from the point before it. A point beyond that is moved to the bound, with the velocity of
+/// that move and no acceleration, so a target that jumps (a replan, a target back within reach
+/// after being held) is approached at the limit rate instead. Within the limits nothing changes,
+/// bit for bit. The positions stay inside the position limits: each lies between a point that
+/// is inside them and its own target, which is. Returns the new anchor (the first point).
+fn limit_rates(
+    model: &RobotModel,
+    anchor: (f64, [f64; DRIVEN_JOINTS]),
+    window: &mut [Setpoint],
+    counters: &mut Counters,
+) -> Option<(f64, [f64; DRIVEN_JOINTS])> {
+    let (mut t0, mut q0) = anchor;
+    for sp in window.iter_mut() {
+        let span = sp.time - t0;
+        // A clock that went back (the walker is restarted on it): no previous point to keep to.
+        if span >= 0.0 {
+            let mut limited = false;
+            for (i, info) in model.joints.iter().enumerate() {
+                let step = info.velocity * span;
+                let (lo, hi) = (q0[i] - step, q0[i] + step);
+                let q = sp.joints.q[i];
+                if q < lo || q > hi {
+                    let qc = q.clamp(lo, hi);
+                    sp.joints.q[i] = qc;
+                    sp.joints.qd[i] = if span > 0.0 {
+                        ((qc - q0[i]) / span).clamp(-info.velocity, info.velocity)
+                    } else {
+                        0.0
+                    };
+                    sp.joints.qdd[i] = 0.0;
+                    limited = true;
+                }
+            }
+            if limited {
+                counters.rate_limited_setpoints += 1;
+            }
+        }
+        t0 = sp.time;
+        q0 = sp.joints.q;
+    }
+    window.first().map(|sp| (sp.time, sp.joints.q))
 }

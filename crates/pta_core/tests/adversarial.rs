@@ -1,0 +1,264 @@
+//! The published stream is safe whatever the sensors say: random and adversarial foot-pressure
+//! streams (a swing sole that never touches, soles always loaded, flicker at any rate, ground
+//! found late or never, one sole dead, forces at the float extremes) and irregular tick times,
+//! over many walks. Every window, and the step from one window to the next, must respect the
+//! URDF's position and velocity limits: each point inside the position limits with a finite
+//! velocity inside the velocity limit, and the finite difference between consecutive points —
+//! and between a window's first point and the previous window's first point — no faster than
+//! the velocity limit.
+
+#[path = "../src/testing.rs"]
+mod testing;
+
+use proptest::prelude::*;
+use pta_core::{PhaseKind, RobotModel, Side, StepCommand, Support, Walker};
+use std::sync::Arc;
+
+/// What the soles report.
+#[derive(Clone, Copy, Debug)]
+enum Stream {
+    /// Loaded where the plan stands, unloaded where it swings (the nominal ground).
+    Plan,
+    /// The swing sole never touches anything.
+    NeverTouch,
+    /// Both soles always loaded.
+    AlwaysLoaded,
+    /// The swing sole toggles loaded / unloaded every `period` ticks.
+    Flicker { period: u32 },
+    /// The swing sole touches only `delay` seconds after the planned end of its swing.
+    LateGround { delay: f64 },
+    /// One sole stops reporting at `after` seconds.
+    DeadSole { side: Side, after: f64 },
+    /// Each sole's reading drawn at random every tick (loaded or not, any value class).
+    Noise,
+}
+
+fn stream() -> impl Strategy<Value = Stream> {
+    prop_oneof![
+        Just(Stream::Plan),
+        Just(Stream::NeverTouch),
+        Just(Stream::AlwaysLoaded),
+        (1u32..60).prop_map(|period| Stream::Flicker { period }),
+        (0.0f64..3.0).prop_map(|delay| Stream::LateGround { delay }),
+        (
+            prop_oneof![Just(Side::Left), Just(Side::Right)],
+            0.5f64..8.0
+        )
+            .prop_map(|(side, after)| Stream::DeadSole { side, after }),
+        Just(Stream::Noise),
+    ]
+}
+
+/// A load value of one of the classes a sensor might produce.
+fn load_value(class: u8) -> f64 {
+    match class % 8 {
+        0 => 0.0,
+        1 => 1e-300,
+        2 => f64::MIN_POSITIVE / 2.0, // subnormal
+        3 => 3.0,
+        4 => 7.0,
+        5 => 1e6,
+        6 => 1e300,
+        _ => f64::MAX,
+    }
+}
+
+/// A tiny deterministic generator for the per-tick draws (the case's seed comes from proptest).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        self.0 >> 33
+    }
+}
+
+#[derive(Debug)]
+struct Case {
+    stream: Stream,
+    magnitude: u8,
+    seed: u64,
+    /// Every `jump_every` ticks the clock skips `jump` seconds (0: regular ticks).
+    jump_every: u32,
+    jump: f64,
+    seconds: f64,
+}
+
+fn case() -> impl Strategy<Value = Case> {
+    (
+        stream(),
+        0u8..8,
+        any::<u64>(),
+        prop_oneof![Just(0u32), 20u32..400],
+        0.006f64..0.4,
+        8.0f64..16.0,
+    )
+        .prop_map(
+            |(stream, magnitude, seed, jump_every, jump, seconds)| Case {
+                stream,
+                magnitude,
+                seed,
+                jump_every,
+                jump,
+                seconds,
+            },
+        )
+}
+
+fn feed(w: &mut Walker, case: &Case, t: f64, tick: u64, rng: &mut Lcg) {
+    let s = w.status().clone();
+    let load = load_value(case.magnitude).max(3.0);
+    let weight = |on: bool| if on { [load, load, load] } else { [0.0; 3] };
+    let planned = |side: Side| match s.support {
+        Support::Both => true,
+        Support::Single(stance) => stance == side,
+    };
+    let swing = match s.support {
+        Support::Single(stance) if s.phase == PhaseKind::Single => Some(stance.other()),
+        _ => None,
+    };
+    for side in Side::BOTH {
+        let forces = match case.stream {
+            Stream::Plan => weight(planned(side)),
+            Stream::NeverTouch => weight(planned(side) && swing != Some(side)),
+            Stream::AlwaysLoaded => weight(true),
+            Stream::Flicker { period } => {
+                if swing == Some(side) {
+                    weight((tick / u64::from(period)) % 2 == 0)
+                } else {
+                    weight(planned(side))
+                }
+            }
+            Stream::LateGround { delay } => {
+                if swing == Some(side) {
+                    weight(s.time_in_phase >= s.phase_duration + delay)
+                } else {
+                    weight(planned(side))
+                }
+            }
+            Stream::DeadSole { side: dead, after } => {
+                if dead == side && t >= after {
+                    continue;
+                }
+                weight(planned(side))
+            }
+            Stream::Noise => {
+                let r = rng.next();
+                let v = load_value((r & 7) as u8);
+                [v, load_value(((r >> 3) & 7) as u8), v]
+            }
+        };
+        // A refused reading (none here: the values are finite and >= 0) changes nothing.
+        let _ = w.accept_pressure(side, t, &forces);
+    }
+}
+
+/// The stream's violations of the limits, described; empty when safe.
+fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
+    let mut p = testing::bundled_params().expect("params");
+    p.command.walk_on_start = false;
+    let model_arc = Arc::new(model.clone());
+    let mut w = Walker::new(model_arc, p.clone(), 0.0).expect("walker");
+    w.walk_steps(
+        StepCommand {
+            length: p.gait.step_length,
+            lateral: 0.0,
+        },
+        100,
+    );
+    let dt = p.control_period();
+    let mut rng = Lcg(case.seed);
+    let mut bad = Vec::new();
+    let mut prev_first: Option<(f64, [f64; 10])> = None;
+    let tol = 1e-9;
+    let mut t = 0.0;
+    let mut tick: u64 = 0;
+    while t < case.seconds && bad.len() < 5 {
+        feed(&mut w, case, t, tick, &mut rng);
+        w.tick(t);
+        let win = w.window();
+        let mut last = prev_first;
+        for (k, sp) in win.iter().enumerate() {
+            for (i, j) in model.joints.iter().enumerate() {
+                let (q, qd) = (sp.joints.q[i], sp.joints.qd[i]);
+                if !(q.is_finite() && qd.is_finite()) {
+                    bad.push(format!("t {t:.3} point {k} {}: q {q} qd {qd}", j.name));
+                } else if q < j.lower - tol || q > j.upper + tol {
+                    bad.push(format!(
+                        "t {t:.3} point {k} {}: q {q:.4} outside [{:.4}, {:.4}]",
+                        j.name, j.lower, j.upper
+                    ));
+                } else if qd.abs() > j.velocity * (1.0 + tol) {
+                    bad.push(format!(
+                        "t {t:.3} point {k} {}: qd {qd:.3} beyond {:.3} rad/s",
+                        j.name, j.velocity
+                    ));
+                }
+                if let Some((t0, q0)) = last {
+                    let span = sp.time - t0;
+                    if span > 0.0 {
+                        let rate = (q - q0[i]).abs() / span;
+                        if rate > j.velocity * (1.0 + 1e-6) + 1e-9 / span {
+                            bad.push(format!(
+                                "t {t:.3} point {k} {}: moves {:.4} rad in {:.4} s = {rate:.2} rad/s (limit {:.2})",
+                                j.name,
+                                q - q0[i],
+                                span,
+                                j.velocity
+                            ));
+                        }
+                    }
+                }
+            }
+            last = Some((sp.time, sp.joints.q));
+        }
+        prev_first = win.first().map(|sp| (sp.time, sp.joints.q));
+        tick += 1;
+        t += if case.jump_every > 0 && tick % u64::from(case.jump_every) == 0 {
+            case.jump
+        } else {
+            dt
+        };
+    }
+    bad
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    #[test]
+    fn no_sensor_stream_makes_the_output_unsafe(case in case()) {
+        let p = testing::bundled_params().expect("params");
+        let model = testing::bundled_model(&p).expect("model");
+        let bad = check_stream(&model, &case);
+        prop_assert!(bad.is_empty(), "{:?} jump {} every {}: {}", case.stream, case.jump, case.jump_every, bad.join("; "));
+    }
+}
+
+/// The fixed cases the issue measured, each on its own, so that a failure names the stream.
+#[test]
+fn the_measured_streams_are_safe() {
+    let p = testing::bundled_params().expect("params");
+    let model = testing::bundled_model(&p).expect("model");
+    for stream in [
+        Stream::NeverTouch,
+        Stream::AlwaysLoaded,
+        Stream::LateGround { delay: 1.0 },
+        Stream::Flicker { period: 1 },
+        Stream::Flicker { period: 7 },
+    ] {
+        let case = Case {
+            stream,
+            magnitude: 4,
+            seed: 1,
+            jump_every: 0,
+            jump: 0.0,
+            seconds: 16.0,
+        };
+        let bad = check_stream(&model, &case);
+        assert!(bad.is_empty(), "{stream:?}: {}", bad.join("; "));
+    }
+}
