@@ -122,7 +122,10 @@ fn feed(w: &mut Walker, case: &Case, t: f64, tick: u64, rng: &mut Lcg) {
     };
     for side in Side::BOTH {
         let forces = match case.stream {
-            Stream::Plan => weight(planned(side)),
+            // the swing sole lands where planned: loaded from the planned end of its swing
+            Stream::Plan => weight(
+                planned(side) || (swing == Some(side) && s.time_in_phase >= s.phase_duration),
+            ),
             Stream::NeverTouch => weight(planned(side) && swing != Some(side)),
             Stream::AlwaysLoaded => weight(true),
             Stream::Flicker { period } => {
