@@ -117,12 +117,24 @@ fn severity(level: log::Level) -> LogSeverity {
 }
 
 /// Dependency records whose level says more than they mean: (target prefix, text, the level
-/// they get here). ros2-client 0.12.1 logs an ERROR "get_subscription_count: Publisher ... not
-/// known to node" (and its get_publisher_count twin) whenever a publisher or subscription has
-/// matched nothing yet, and returns 0, which is the right count; the runtime asks for the
-/// counts once a second for `/diagnostics`.
-const DEMOTED: &[(&str, &str, LogSeverity)] =
-    &[("ros2_client::node", "not known to node", LogSeverity::Debug)];
+/// they get here).
+/// - ros2-client 0.12.1 logs an ERROR "get_subscription_count: Publisher ... not known to node"
+///   (and its get_publisher_count twin) whenever a publisher or subscription has matched
+///   nothing yet, and returns 0, which is the right count; the runtime asks for the counts once
+///   a second for `/diagnostics`.
+/// - RustDDS 0.15.1 warns "send_message_to_readers: No locators for RtpsReaderProxy" every
+///   100 ms for each built-in discovery reader of a peer that advertised no unicast locator
+///   for it (Fast DDS peers under LOCALHOST discovery: ~30 a second); discovery and every
+///   topic work regardless (the whole test suite runs so). Forwarded, it was a steady 10 lines
+///   a second on stderr and `/rosout`.
+const DEMOTED: &[(&str, &str, LogSeverity)] = &[
+    ("ros2_client::node", "not known to node", LogSeverity::Debug),
+    (
+        "rustdds::rtps::writer",
+        "No locators for RtpsReaderProxy",
+        LogSeverity::Debug,
+    ),
+];
 
 /// A record's level after [`DEMOTED`].
 fn effective_severity(level: log::Level, target: &str, text: &str) -> LogSeverity {
@@ -522,6 +534,11 @@ mod tests {
         assert_eq!(
             effective_severity(log::Level::Warn, "rustdds::rtps::writer", text),
             LogSeverity::Warn
+        );
+        let locators = "send_message_to_readers: No locators for RtpsReaderProxy { .. }";
+        assert_eq!(
+            effective_severity(log::Level::Warn, "rustdds::rtps::writer", locators),
+            LogSeverity::Debug
         );
     }
 }
