@@ -1,6 +1,6 @@
 //! RIHS01 type hashes computed by `record::TypeRegistry` against the hashes the ROS 2 Kilted
 //! wheels ship (share/<pkg>/msg/<Type>.json, "type_hashes"; packages listed in
-//! src/record/interfaces/README.md) and, for pta_walker_msgs, the hashes rosidl's own
+//! crates/rosbag2_mcap/src/interfaces/README.md) and, for pta_walker_msgs, the hashes rosidl's own
 //! generator (rosidl_generator_type_description 4.9.5) and rosbags 0.11.9 compute from
 //! msg/msg/*.msg. These are fixtures; tests/python/test_type_hash.py checks the same against
 //! the installed packages directly.
