@@ -219,23 +219,7 @@ impl Setpoints {
         let mut prev = *joints;
         for k in 1..=n {
             let tk = at(k);
-            let (c, _, _) = src.targets_at(tk);
-            let hip = c.hip;
-            let feet = c.feet;
-            let j = self.joints_for(model, counters, &hip, &feet, &prev);
-            if stiffness > 0.0 {
-                let load = src.load_at(tk);
-                let soles = [feet[0].p.coords, feet[1].p.coords];
-                offsets.push(self.servo_offset(
-                    model,
-                    kin,
-                    hip.p.coords,
-                    &j.q,
-                    &soles,
-                    load,
-                    stiffness,
-                ));
-            }
+            let j = self.point_at(tk, src, &prev, stiffness, &mut offsets, kin, counters);
             window.push(Setpoint {
                 time: tk,
                 joints: j,
@@ -245,22 +229,15 @@ impl Setpoints {
         if stiffness > 0.0 {
             // One more offset past the window, so that every point's rate comes from the same
             // central difference, whichever window it is in.
-            let tk = at(n + 1);
-            let (c, _, _) = src.targets_at(tk);
-            let hip = c.hip;
-            let feet = c.feet;
-            let j = self.joints_for(model, counters, &hip, &feet, &prev);
-            let soles = [feet[0].p.coords, feet[1].p.coords];
-            let load = src.load_at(tk);
-            offsets.push(self.servo_offset(
-                model,
-                kin,
-                hip.p.coords,
-                &j.q,
-                &soles,
-                load,
+            self.point_at(
+                at(n + 1),
+                src,
+                &prev,
                 stiffness,
-            ));
+                &mut offsets,
+                kin,
+                counters,
+            );
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
             for k in 0..window.len() {
@@ -280,6 +257,38 @@ impl Setpoints {
         let anchor = self.anchor.unwrap_or((t, joints.q));
         self.anchor = limit_rates(model, anchor, &mut window, counters);
         self.window = window;
+    }
+
+    /// The joint setpoint at window time `tk` (`prev` held where the legs cannot reach) and,
+    /// with a servo stiffness, its servo-sag offset pushed onto `offsets`.
+    #[allow(clippy::too_many_arguments)]
+    fn point_at(
+        &mut self,
+        tk: f64,
+        src: &Sources,
+        prev: &JointTargets,
+        stiffness: f64,
+        offsets: &mut Vec<[f64; DRIVEN_JOINTS]>,
+        kin: &mut Kinematics,
+        counters: &mut Counters,
+    ) -> JointTargets {
+        let model = src.model;
+        let (c, _, _) = src.targets_at(tk);
+        let j = self.joints_for(model, counters, &c.hip, &c.feet, prev);
+        if stiffness > 0.0 {
+            let load = src.load_at(tk);
+            let soles = [c.feet[0].p.coords, c.feet[1].p.coords];
+            offsets.push(self.servo_offset(
+                model,
+                kin,
+                c.hip.p.coords,
+                &j.q,
+                &soles,
+                load,
+                stiffness,
+            ));
+        }
+        j
     }
 
     /// Static joint torques over the servo stiffness, for a pose.
