@@ -331,9 +331,17 @@ def test_state_and_zmp_every_tick_on_the_windows_time_base(walk_capture):
     zmps = {ns(z.header.stamp): z for z in walk_capture.zmps}
     common = wins & set(states) & set(zmps)
     # The subscriptions matched at slightly different moments: compare from the latest start.
+    # The capture ends when the fixture's last wait is met, between two callbacks of one
+    # executor: a tick's window may be taken and its WalkState not yet. Compare up to the
+    # earliest end.
     start = max(min(wins), min(states), min(zmps))
+    end = min(max(wins), max(states), max(zmps))
+    assert (end - start) / 1e9 >= 10.0, (start, end)
+
+    def inside(ts):
+        return {t for t in ts if start <= t <= end}
     for stamps in (wins, set(states), set(zmps)):
-        assert {t for t in stamps if t >= start} == {t for t in common if t >= start}
+        assert inside(stamps) == inside(common)
     hx, hy = (d / 2 for d in sole_size())
     for t in sorted(common):
         z, s = zmps[t], states[t]
@@ -438,13 +446,16 @@ def test_consecutive_windows_agree_where_they_overlap(walk_capture):
 
 
 def test_rate_200hz_within_5_percent_over_10s(walk_capture):
-    """Windows arrive at 200 Hz +- 5 % over 10 s (at the subscriber, while walking); stamps
-    skip a grid point only where the node counted a missed tick."""
+    """Windows arrive at 200 Hz +- 5 % over >= 10 s (at the subscriber, while walking); stamps
+    skip a grid point only where the node counted a missed tick.
+
+    The rate is over the whole capture (the fixture waits for 10.5 s of arrivals), not over its
+    first 10 s: a stall of the subscriber's own process at the 10 s mark moved arrivals out of
+    a fixed window on a loaded machine without any window being lost."""
     arrivals = [t for t, _ in walk_capture.windows]
-    t_end = arrivals[0] + 10.0
-    first10 = [t for t in arrivals if t <= t_end]
-    rate = (len(first10) - 1) / (first10[-1] - first10[0])
-    assert first10[-1] - first10[0] >= 9.9
+    span = arrivals[-1] - arrivals[0]
+    rate = (len(arrivals) - 1) / span
+    assert span >= 10.0
     assert abs(rate - 200.0) <= 0.05 * 200.0, f"{rate:.1f} Hz"
     period = 5_000_000
     stamps = [ns(m.header.stamp) for _, m in walk_capture.windows]
@@ -453,8 +464,8 @@ def test_rate_200hz_within_5_percent_over_10s(walk_capture):
     assert loop is not None
     missed = int(kv(loop)["missed_total"])
     assert gaps <= missed, f"{gaps} grid points missing, the node counted {missed} missed ticks"
-    print(f"rate at the subscriber: {rate:.2f} Hz over {first10[-1] - first10[0]:.2f} s "
-          f"({len(first10)} windows); grid gaps {gaps}, node missed_total {missed}; "
+    print(f"rate at the subscriber: {rate:.2f} Hz over {span:.2f} s "
+          f"({len(arrivals)} windows); grid gaps {gaps}, node missed_total {missed}; "
           f"loop diagnostics {kv(loop)}")
 
 
