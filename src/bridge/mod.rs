@@ -1,9 +1,11 @@
 //! Between ROS and the walking core, with no DDS: the ROS parameter table and parameter files
 //! onto the core's configuration, the robot model a node loads, and the walker as the
 //! runtime's controller (cmd_vel, walk-on-start, the restart on a backward clock jump), which
-//! the node and `pta_walker replay` share.
+//! the node and `pta_walker replay` share; and what to say about another node with the node's
+//! name in the graph (`name_clash`).
 
 pub mod controller;
+pub mod name_clash;
 pub mod param_table;
 pub mod params;
 pub mod robot;
