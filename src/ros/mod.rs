@@ -9,6 +9,7 @@
 //! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
 //! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
+//! | [`name_watch`] | another node with this node's name in the graph (`ros_discovery_info`) | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
 //! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
@@ -34,6 +35,7 @@ pub mod clock;
 pub mod error;
 pub mod logger;
 pub mod logging;
+pub mod name_watch;
 pub mod node;
 pub mod param_services;
 pub mod param_wire;

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
 use super::error::NodeError;
+use super::name_watch::NameWatch;
 use super::node::{RosNode, TopicPublisher, TopicSubscription};
 use super::qos;
 use crate::bridge::param_table::ParamSpec;
@@ -141,6 +142,8 @@ pub struct RunSummary {
     pub missed: u64,
     pub overruns: u64,
     pub max_lateness: Duration,
+    /// Other nodes with this node's name seen in the graph (each appearance counts).
+    pub duplicate_names: u64,
 }
 
 /// The node's topics and the loop.
@@ -159,6 +162,8 @@ pub struct Runtime {
     last_window: WindowStats,
     recording: Option<Recording>,
     last_tick: Option<Time>,
+    /// Another node with this node's name in the graph (None: the reader could not be made).
+    name_watch: Option<NameWatch>,
 }
 
 /// A rosbag2 recording of every input and output topic, written off the control thread.
@@ -217,6 +222,13 @@ impl Runtime {
         let foot_right = node.subscription("foot_pressure/right", qos::FOOT_PRESSURE)?;
         let cmd_vel = node.subscription("cmd_vel", qos::CMD_VEL)?;
         let period = period_of(rate_of(node.param(&cfg.rate_param)));
+        let name_watch = NameWatch::new(&node)
+            .map_err(|e| {
+                node.logger().warn(&format!(
+                    "{e}: another node with this name in the graph will not be reported"
+                ))
+            })
+            .ok();
         let source = if node.clock().use_sim_time() {
             TimeSource::Sim(node.clock().sim().clone())
         } else {
@@ -237,6 +249,7 @@ impl Runtime {
             last_window: WindowStats::default(),
             recording: None,
             last_tick: None,
+            name_watch,
         })
     }
 
@@ -608,6 +621,9 @@ impl Runtime {
                 values,
             });
         }
+        if let Some(w) = self.name_watch.as_mut() {
+            status.push(w.poll(self.node.logger(), &self.cfg.hardware_id));
+        }
         let diag = DiagnosticArray {
             header: Header {
                 stamp: now,
@@ -688,14 +704,16 @@ impl Runtime {
             missed: st.missed,
             overruns: st.overruns,
             max_lateness: st.max_lateness,
+            duplicate_names: self.name_watch.as_ref().map_or(0, NameWatch::seen),
         };
         log.info(&format!(
-            "shutting down on {}: {} ticks, {} missed, {} overruns, max lateness {:.3} ms",
+            "shutting down on {}: {} ticks, {} missed, {} overruns, max lateness {:.3} ms, {} other nodes with this name seen",
             summary.reason,
             summary.ticks,
             summary.missed,
             summary.overruns,
-            summary.max_lateness.as_secs_f64() * 1e3
+            summary.max_lateness.as_secs_f64() * 1e3,
+            summary.duplicate_names
         ));
         summary
     }

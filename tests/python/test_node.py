@@ -653,7 +653,7 @@ def test_remap_namespace_and_node_name(ros, walker):
                  detail=lambda: str([(m.name, m.msg) for m in logs]))
     ros.wait_for(lambda: diags, 5.0, what="/diagnostics")
     assert [st.name for st in diags[-1].status] == ["/x/y: control loop", "/x/y: inputs",
-                                                    "/x/y: walker"]
+                                                    "/x/y: walker", "/x/y: node name"]
     inputs = kv(diags[-1].status[1])
     assert "/teleop/cmd_vel.received" in inputs and "/x/foot_pressure/left.age_s" in inputs
 
@@ -1340,7 +1340,7 @@ def test_rosout_and_diagnostics_at_1hz(ros, walker):
     assert all(abs(s - 1.0) < 0.1 for s in steps), steps
     last = diags[-1][1]
     assert [s.name for s in last.status] == [f"{FQN}: control loop", f"{FQN}: inputs",
-                                             f"{FQN}: walker"]
+                                             f"{FQN}: walker", f"{FQN}: node name"]
     assert {s.hardware_id for s in last.status} == {"dany_walker"}
     loop = kv(last.status[0])
     assert loop["time_source"] == "wall"
