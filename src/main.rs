@@ -24,6 +24,11 @@ struct Cli {
     /// not exist yet; overrides the record_path parameter).
     #[arg(long)]
     record: Option<PathBuf>,
+    /// Real-time mode: the control thread on SCHED_FIFO at this priority (1-99; RustDDS's
+    /// receive thread one below) and all memory locked; start-up fails with the reason where
+    /// that is not permitted. Overrides the realtime.priority parameter.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(i32).range(1..=99))]
+    realtime_priority: Option<i32>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -146,7 +151,7 @@ fn main() -> ExitCode {
                 ExitCode::from(2)
             }
         },
-        None => run_node(ros, cli.record),
+        None => run_node(ros, cli.record, cli.realtime_priority),
     }
 }
 
@@ -187,7 +192,7 @@ fn replay(bag: &std::path::Path, verbose: bool, json: bool, max_listed: usize) -
     }
 }
 
-fn run_node(ros: ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
+fn run_node(ros: ros_args::RosArgs, record: Option<PathBuf>, realtime: Option<i32>) -> ExitCode {
     use pta_walker::ros::{logging, runtime::Shutdown, walker_node};
     // RustDDS's and ros2-client's `log` records (WARN and up unless --log-level names them).
     if let Err(e) = logging::install(&ros) {
@@ -200,7 +205,7 @@ fn run_node(ros: ros_args::RosArgs, record: Option<PathBuf>) -> ExitCode {
             return ExitCode::from(1);
         }
     };
-    match walker_node::run(ros, &stop, record) {
+    match walker_node::run(ros, &stop, record, realtime) {
         Ok(_) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("pta_walker: {e}");

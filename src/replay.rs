@@ -30,7 +30,9 @@ use crate::bridge::{CollectLog, Controller, Inputs, Latest, Outputs, TickInfo, W
 use crate::msgs::{
     from_wire_bytes, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
 };
-use crate::ros::runtime::{RECORD_METADATA, RECORD_PARAM_CHANGE, RECORD_TOPIC_PREFIX};
+use crate::ros::runtime::{
+    RECORD_INPUT_ARRIVAL, RECORD_METADATA, RECORD_PARAM_CHANGE, RECORD_TOPIC_PREFIX,
+};
 use pta_core::RobotModel;
 use pta_core::{Params, DESCRIPTORS};
 use ros_args::{parse_params_yaml, parse_yaml_value, ParamValue};
@@ -479,9 +481,10 @@ fn diff_point_stamped(rec: &PointStamped, rep: &PointStamped) -> Diff {
 #[derive(Default)]
 struct Group {
     t: u64,
-    left: Vec<FootPressure>,
-    right: Vec<FootPressure>,
-    cmd: Vec<Twist>,
+    /// Inputs with their arrival times (ns).
+    left: Vec<(FootPressure, u64)>,
+    right: Vec<(FootPressure, u64)>,
+    cmd: Vec<(Twist, u64)>,
     trajectory: Option<Vec<u8>>,
     state: Option<Vec<u8>>,
     zmp: Option<Vec<u8>>,
@@ -503,6 +506,8 @@ impl Group {
 }
 
 struct Replayer {
+    /// Inputs' MCAP publish time is their arrival (else their log time, the tick's).
+    arrival_in_publish_time: bool,
     bag: PathBuf,
     opts: ReplayOptions,
     controller: WalkerController,
@@ -516,14 +521,21 @@ struct Replayer {
     last_tick: Option<u64>,
 }
 
-fn feed<T: Clone>(slot: &mut Latest<T>, batch: Vec<T>, now: Time) {
+/// The tick's inputs as the node's runtime gave them to the controller: the recorded samples
+/// with their recorded arrival times.
+fn feed<T: Clone>(slot: &mut Latest<T>, batch: Vec<(T, u64)>) {
     slot.new = batch.len();
     slot.total += batch.len() as u64;
-    if let Some(last) = batch.last() {
-        slot.msg = Some(last.clone());
-        slot.received_at = Some(now);
+    slot.batch.clear();
+    slot.arrivals.clear();
+    for (m, at) in batch {
+        slot.batch.push(m);
+        slot.arrivals.push(Time::from_nanos(at as i64));
     }
-    slot.batch = batch;
+    if let Some(last) = slot.batch.last() {
+        slot.msg = Some(last.clone());
+        slot.received_at = slot.arrivals.last().copied();
+    }
 }
 
 impl Replayer {
@@ -612,9 +624,9 @@ impl Replayer {
         let now = Time::from_nanos(g.t as i64);
         self.report.first_tick_ns.get_or_insert(g.t as i64);
         self.report.last_tick_ns = Some(g.t as i64);
-        feed(&mut self.inputs.foot_left, g.left, now);
-        feed(&mut self.inputs.foot_right, g.right, now);
-        feed(&mut self.inputs.cmd_vel, g.cmd, now);
+        feed(&mut self.inputs.foot_left, g.left);
+        feed(&mut self.inputs.foot_right, g.right);
+        feed(&mut self.inputs.cmd_vel, g.cmd);
         let info = TickInfo {
             index: tick,
             now,
@@ -668,11 +680,12 @@ fn decode_input<M: for<'de> serde::Deserialize<'de>>(
     bytes: &[u8],
     topic: &str,
     t: u64,
-    out: &mut Vec<M>,
+    arrived: u64,
+    out: &mut Vec<(M, u64)>,
     bad: &mut Vec<String>,
 ) {
     match from_wire_bytes::<M>(bytes) {
-        Ok(m) => out.push(m),
+        Ok(m) => out.push((m, arrived)),
         Err(e) => bad.push(format!("{topic} at {t} ns: undecodable: {e}")),
     }
 }
@@ -724,7 +737,19 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                     )
                     .map_err(|e| bag_err(format!("recorded parameters: {e}")))?;
                     let values = setup.param_values();
+                    // Bags recorded before arrival times: inputs arrived at their tick.
+                    let arrival_in_publish_time =
+                        match map.get(RECORD_INPUT_ARRIVAL).map(String::as_str) {
+                            None => false,
+                            Some("publish_time") => true,
+                            Some(other) => {
+                                return Err(bag_err(format!(
+                                    "metadata record {RECORD_METADATA}: {RECORD_INPUT_ARRIVAL} = {other:?}, this version reads \"publish_time\""
+                                )))
+                            }
+                        };
                     rp = Some(Replayer {
+                        arrival_in_publish_time,
                         bag: bag.clone(),
                         opts: opts.clone(),
                         controller,
@@ -773,6 +798,7 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
             BagRecord::Message {
                 topic,
                 log_time,
+                publish_time,
                 data,
                 ..
             } => {
@@ -825,6 +851,11 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         &data,
                         topic,
                         log_time,
+                        if r.arrival_in_publish_time {
+                            publish_time
+                        } else {
+                            log_time
+                        },
                         &mut group.left,
                         &mut group.bad_inputs,
                     );
@@ -833,6 +864,11 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         &data,
                         topic,
                         log_time,
+                        if r.arrival_in_publish_time {
+                            publish_time
+                        } else {
+                            log_time
+                        },
                         &mut group.right,
                         &mut group.bad_inputs,
                     );
@@ -841,6 +877,11 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         &data,
                         topic,
                         log_time,
+                        if r.arrival_in_publish_time {
+                            publish_time
+                        } else {
+                            log_time
+                        },
                         &mut group.cmd,
                         &mut group.bad_inputs,
                     );

@@ -38,6 +38,11 @@ fn expected_table() -> String {
             "| `{name}` | string | `{default}` |  | no | {description} |\n"
         ));
     }
+    for (name, default, (lo, hi), description) in pta_walker::bridge::params::NODE_INT_PARAMS {
+        s.push_str(&format!(
+            "| `{name}` | int | `{default}` | {lo} .. {hi} | no | {description} |\n"
+        ));
+    }
     s
 }
 

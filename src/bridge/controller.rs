@@ -8,18 +8,31 @@ use crate::msgs::{
 use ros_args::ParamValue;
 use std::time::Duration;
 
-/// An input: the samples taken this tick, and the newest sample ever, with when it was taken
+/// An input: the samples taken this tick, and the newest sample ever, with when it arrived
 /// (node time).
+///
+/// Arrival, not the tick that took it: on system time a sample's arrival is the time RustDDS's
+/// event-loop thread took it off the socket (capped at the tick's time: a sample that came
+/// while a late tick was waking up is as fresh as the tick), so a control thread that was
+/// starved and reads its queue late sees how old the data really is, and a sample that came
+/// in time is never called stale because the thread got to it late. On sim time it is the
+/// tick that took it (the lockstep with the simulator delivers a tick's inputs before its
+/// `/clock`).
 #[derive(Debug, Clone)]
 pub struct Latest<T> {
     pub msg: Option<T>,
-    /// Node time at which the newest sample was taken from DDS.
+    /// Node time at which the newest sample arrived.
     pub received_at: Option<Time>,
     /// Samples taken this tick, oldest first (the buffer is reused from tick to tick).
     pub batch: Vec<T>,
+    /// When each sample of `batch` arrived (node time, at most the tick's time).
+    pub arrivals: Vec<Time>,
     /// `batch.len()`.
     pub new: usize,
     pub total: u64,
+    /// Samples that were waiting but superseded: more than one tick takes (the oldest are
+    /// dropped so the tick gets the newest), counted.
+    pub superseded: u64,
 }
 
 impl<T> Default for Latest<T> {
@@ -28,13 +41,20 @@ impl<T> Default for Latest<T> {
             msg: None,
             received_at: None,
             batch: Vec::new(),
+            arrivals: Vec::new(),
             new: 0,
             total: 0,
+            superseded: 0,
         }
     }
 }
 
 impl<T> Latest<T> {
+    /// When `batch[i]` arrived; `now` (the tick) if unknown.
+    pub fn arrival(&self, i: usize, now: Time) -> Time {
+        self.arrivals.get(i).copied().unwrap_or(now)
+    }
+
     /// Seconds since the newest sample, on the node's clock.
     pub fn age(&self, now: Time) -> Option<f64> {
         self.received_at

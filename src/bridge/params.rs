@@ -20,6 +20,15 @@ pub const NODE_PARAMS: &[(&str, &str, &str)] = &[(
     "write a rosbag2 (MCAP) recording of all topics to this path; empty: no recording",
 )];
 
+/// Integer parameters of the node that are not the walker's: name, default, range,
+/// description.
+pub const NODE_INT_PARAMS: &[(&str, i64, (i64, i64), &str)] = &[(
+    "realtime.priority",
+    0,
+    (0, 99),
+    "SCHED_FIFO priority of the control thread (RustDDS's receive thread one below) with all memory locked; start-up fails if that is not permitted; 0: the normal scheduler",
+)];
+
 /// A parameter file that cannot be used.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -136,8 +145,8 @@ pub fn apply_yaml(p: &mut Params, text: &str, file: &str, fqn: &str) -> Result<(
 }
 
 /// Applies (name, value) pairs, then the cross-checks; `origin` names where they came from in
-/// errors. Node parameters ([`NODE_PARAMS`]) must be strings and are otherwise left to the
-/// node. Nothing changes on error.
+/// errors. Node parameters ([`NODE_PARAMS`], [`NODE_INT_PARAMS`]) must be strings or integers in
+/// range and are otherwise left to the node. Nothing changes on error.
 pub fn apply_all(
     p: &mut Params,
     entries: &[(String, ParamValue)],
@@ -153,6 +162,18 @@ pub fn apply_all(
         if NODE_PARAMS.iter().any(|(n, _, _)| n == key) {
             if !matches!(value, ParamValue::String(_)) {
                 return Err(value_error(key, format!("expected a string, got {value}")));
+            }
+            continue;
+        }
+        if let Some((_, _, (lo, hi), _)) = NODE_INT_PARAMS.iter().find(|(n, ..)| n == key) {
+            match value {
+                ParamValue::Integer(i) if lo <= i && i <= hi => {}
+                _ => {
+                    return Err(value_error(
+                        key,
+                        format!("expected an integer from {lo} to {hi}, got {value}"),
+                    ))
+                }
             }
             continue;
         }

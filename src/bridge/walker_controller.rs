@@ -7,7 +7,7 @@ use std::sync::{Arc, OnceLock};
 
 use super::controller::{Controller, Inputs, Outputs, TickInfo};
 use super::param_table::{ParamSet, ParamSpec, Validator};
-use super::params::{from_core_value, NODE_PARAMS};
+use super::params::{from_core_value, NODE_INT_PARAMS, NODE_PARAMS};
 use crate::msgs::{
     DiagnosticStatus, Duration as RosDuration, Header, JointTrajectory, JointTrajectoryPoint,
     KeyValue, Point, PointStamped, Time, Vector3, WalkState,
@@ -47,6 +47,15 @@ pub fn param_specs(defaults: &Params) -> Vec<ParamSpec> {
         .chain(NODE_PARAMS.iter().map(|(name, default, description)| {
             ParamSpec::new(name, ParamValue::String(default.to_string()), description).read_only()
         }))
+        .chain(
+            NODE_INT_PARAMS
+                .iter()
+                .map(|(name, default, (lo, hi), description)| {
+                    ParamSpec::new(name, ParamValue::Integer(*default), description)
+                        .int_range(*lo, *hi, 1)
+                        .read_only()
+                }),
+        )
         .collect()
 }
 
@@ -215,13 +224,18 @@ impl WalkerController {
         self.last_rejection = Some(what);
     }
 
-    fn take_inputs(&mut self, t: f64, inputs: &Inputs) {
+    /// `now` is the tick's time and `t` the same on the walker's time base; a sample is given
+    /// to the walker at its arrival (`Latest::arrivals`), so freshness is judged by when the
+    /// data came, not by when the tick took it.
+    fn take_inputs(&mut self, now: Time, t: f64, inputs: &Inputs) {
         for (side, input) in [
             (Side::Left, &inputs.foot_left),
             (Side::Right, &inputs.foot_right),
         ] {
-            for m in &input.batch {
-                if let Err(e) = self.walker.accept_pressure(side, t, &m.forces) {
+            for (i, m) in input.batch.iter().enumerate() {
+                let ago = now.to_nanos() - input.arrival(i, now).to_nanos();
+                let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+                if let Err(e) = self.walker.accept_pressure(side, arrived, &m.forces) {
                     let reason = match e {
                         PressureReject::WrongLength { .. } => e.to_string(),
                         _ => format!("{e}: {:?}", m.forces),
@@ -414,7 +428,7 @@ impl WalkerController {
 impl Controller for WalkerController {
     fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
         let t = self.time(tick.now);
-        self.take_inputs(t, inputs);
+        self.take_inputs(tick.now, t, inputs);
         self.walker.tick(t);
         self.log_events();
         self.outputs(tick.now, t)

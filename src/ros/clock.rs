@@ -249,6 +249,8 @@ pub struct WindowStats {
     pub missed: u64,
     pub overruns: u64,
     pub mean_lateness: Duration,
+    /// Median of the window's tick lateness (nearest rank).
+    pub p50_lateness: Duration,
     /// 99th percentile of the window's tick lateness (nearest rank).
     pub p99_lateness: Duration,
     pub max_lateness: Duration,
@@ -320,6 +322,7 @@ impl TickStats {
                 Duration::ZERO
             },
             max_lateness: self.window_late_max,
+            p50_lateness: quantile(&mut self.window_late, 0.5),
             p99_lateness: quantile(&mut self.window_late, 0.99),
             max_work: self.window_work_max,
             p99_work: quantile(&mut self.window_work, 0.99),

@@ -10,6 +10,7 @@
 //! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
+//! | [`realtime`] | real-time mode: SCHED_FIFO for the loop and the DDS receive thread, locked memory | syscalls |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
 //! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
 //!
@@ -38,5 +39,6 @@ pub mod node;
 pub mod param_services;
 pub mod param_wire;
 pub mod qos;
+pub mod realtime;
 pub mod runtime;
 pub mod walker_node;

@@ -177,6 +177,25 @@ impl<M: 'static + DeserializeOwned> TopicSubscription<M> {
         }
     }
 
+    /// Takes every waiting sample (at most `cap`), oldest first, with the system time at
+    /// which RustDDS's event-loop thread took each off the socket (its receive timestamp;
+    /// `None` where RustDDS gave none). Undecodable samples are counted and skipped.
+    pub fn drain_arrivals(&mut self, cap: usize, out: &mut Vec<(M, Option<Time>)>) {
+        for _ in 0..cap {
+            match self.inner.take() {
+                Ok(Some((m, info))) => {
+                    self.received += 1;
+                    let arrived = info
+                        .received_timestamp()
+                        .map(|t| Time::from_nanos(t.to_nanos()));
+                    out.push((m, arrived));
+                }
+                Ok(None) => break,
+                Err(_) => self.bad += 1,
+            }
+        }
+    }
+
     /// The newest waiting sample, if any (older ones are consumed).
     pub fn latest(&mut self, max: usize) -> Option<M> {
         let mut v = Vec::new();

@@ -191,6 +191,12 @@ pub const RECORD_METADATA: &str = "pta_walker";
 /// Prefix of the keys of the `pta_walker` Metadata record naming each recorded topic's role
 /// (`topic.foot_left`, `topic.joint_trajectory`, ...).
 pub const RECORD_TOPIC_PREFIX: &str = "topic.";
+/// Key of the `pta_walker` Metadata record saying where an input's arrival time is: its
+/// value `publish_time` means the MCAP publish time of every input message is the node time
+/// it arrived (bags without the key: the tick's time, the log time).
+pub const RECORD_INPUT_ARRIVAL: &str = "input_arrival";
+/// Most samples taken from one input in one go; what is left is taken at the next tick.
+const DRAIN_CAP: usize = 10_000;
 /// Prefix of the Metadata records of accepted parameter changes (`pta_walker.parameters.N`).
 pub const RECORD_PARAM_CHANGE: &str = "pta_walker.parameters.";
 
@@ -287,6 +293,7 @@ impl Runtime {
         ] {
             metadata.insert(format!("{RECORD_TOPIC_PREFIX}{role}"), topic.to_string());
         }
+        metadata.insert(RECORD_INPUT_ARRIVAL.to_string(), "publish_time".to_string());
         bag.write_metadata(RECORD_METADATA, metadata)?;
         let path = bag.mcap_path().to_path_buf();
         let recorder = Recorder::spawn(bag, 8192)?;
@@ -330,14 +337,15 @@ impl Runtime {
         if self.recording.is_none() {
             return;
         }
-        for m in &self.inputs.foot_left.batch {
-            self.record(|t| t.foot_left, now, m.header.stamp, m);
+        let inputs = &self.inputs;
+        for (i, m) in inputs.foot_left.batch.iter().enumerate() {
+            self.record(|t| t.foot_left, now, inputs.foot_left.arrival(i, now), m);
         }
-        for m in &self.inputs.foot_right.batch {
-            self.record(|t| t.foot_right, now, m.header.stamp, m);
+        for (i, m) in inputs.foot_right.batch.iter().enumerate() {
+            self.record(|t| t.foot_right, now, inputs.foot_right.arrival(i, now), m);
         }
-        for m in &self.inputs.cmd_vel.batch {
-            self.record(|t| t.cmd_vel, now, now, m);
+        for (i, m) in inputs.cmd_vel.batch.iter().enumerate() {
+            self.record(|t| t.cmd_vel, now, inputs.cmd_vel.arrival(i, now), m);
         }
         let mut buf = match self.recording.as_mut() {
             Some(r) => std::mem::take(&mut r.clock_buf),
@@ -360,35 +368,56 @@ impl Runtime {
         &mut self.node
     }
 
-    /// Takes what has arrived; `fresh` starts this tick's batches, otherwise new samples are
-    /// added to them.
+    /// Takes everything that has arrived; `fresh` starts this tick's batches, otherwise new
+    /// samples are added to them. Of more than `max_samples_per_tick` the newest are kept and
+    /// the rest counted as superseded: a flood never leaves the newest sample in the queue
+    /// behind older ones, and each sample keeps its arrival time (see [`Latest`]).
     fn take_inputs(&mut self, now: Time, fresh: bool) {
         let max = self.cfg.max_samples_per_tick;
+        let wall = matches!(self.ticker.source(), TimeSource::Wall);
         fn take<T: 'static + Clone + serde::de::DeserializeOwned>(
             sub: &mut TopicSubscription<T>,
             slot: &mut Latest<T>,
             max: usize,
             now: Time,
+            wall: bool,
             fresh: bool,
         ) {
             if fresh {
                 slot.batch.clear();
+                slot.arrivals.clear();
             }
-            let before = slot.batch.len();
-            sub.drain(max, &mut slot.batch);
-            let added = slot.batch.len() - before;
+            let mut got = Vec::new();
+            sub.drain_arrivals(DRAIN_CAP, &mut got);
             slot.new = slot.batch.len();
-            slot.total += added as u64;
-            if added > 0 {
-                slot.msg = slot.batch.last().cloned();
-                slot.received_at = Some(now);
+            if got.is_empty() {
+                return;
             }
+            slot.total += got.len() as u64;
+            for (m, arrived) in got {
+                let at = match arrived {
+                    Some(a) if wall && a.to_nanos() < now.to_nanos() => a,
+                    _ => now,
+                };
+                slot.batch.push(m);
+                slot.arrivals.push(at);
+            }
+            if slot.batch.len() > max {
+                let extra = slot.batch.len() - max;
+                slot.batch.drain(..extra);
+                slot.arrivals.drain(..extra);
+                slot.superseded += extra as u64;
+            }
+            slot.new = slot.batch.len();
+            slot.msg = slot.batch.last().cloned();
+            slot.received_at = slot.arrivals.last().copied();
         }
         take(
             &mut self.foot_left,
             &mut self.inputs.foot_left,
             max,
             now,
+            wall,
             fresh,
         );
         take(
@@ -396,9 +425,17 @@ impl Runtime {
             &mut self.inputs.foot_right,
             max,
             now,
+            wall,
             fresh,
         );
-        take(&mut self.cmd_vel, &mut self.inputs.cmd_vel, max, now, fresh);
+        take(
+            &mut self.cmd_vel,
+            &mut self.inputs.cmd_vel,
+            max,
+            now,
+            wall,
+            fresh,
+        );
     }
 
     /// On sim time, waits (bounded) until both soles' newest pressure is stamped at `now` or
@@ -506,6 +543,7 @@ impl Runtime {
             hardware_id: self.cfg.hardware_id.clone(),
             values: vec![
                 KeyValue::new("time_source", if sim { "sim (/clock)" } else { "wall" }),
+                KeyValue::new("scheduling", super::realtime::current_thread_policy()),
                 KeyValue::new("rate_target_hz", format!("{target:.3}")),
                 KeyValue::new("rate_achieved_hz", format!("{:.3}", w.rate_hz)),
                 KeyValue::new("window_s", format!("{:.3}", w.seconds)),
@@ -513,6 +551,7 @@ impl Runtime {
                 KeyValue::new("window_missed", w.missed),
                 KeyValue::new("window_overruns", w.overruns),
                 KeyValue::new("lateness_mean_ms", ms(w.mean_lateness)),
+                KeyValue::new("lateness_p50_ms", ms(w.p50_lateness)),
                 KeyValue::new("lateness_p99_ms", ms(w.p99_lateness)),
                 KeyValue::new("lateness_max_ms", ms(w.max_lateness)),
                 KeyValue::new("work_p99_ms", ms(w.p99_work)),
@@ -530,10 +569,16 @@ impl Runtime {
                 KeyValue::new("rosout_dropped", self.node.logger().dropped()),
             ],
         }];
-        let input = |name: &str, sub_pubs: usize, l_total: u64, bad: u64, age: Option<f64>| {
+        let input = |name: &str,
+                     sub_pubs: usize,
+                     l_total: u64,
+                     superseded: u64,
+                     bad: u64,
+                     age: Option<f64>| {
             [
                 KeyValue::new(format!("{name}.publishers"), sub_pubs),
                 KeyValue::new(format!("{name}.received"), l_total),
+                KeyValue::new(format!("{name}.superseded"), superseded),
                 KeyValue::new(format!("{name}.undecodable"), bad),
                 KeyValue::new(
                     format!("{name}.age_s"),
@@ -547,6 +592,7 @@ impl Runtime {
             self.foot_left.topic(),
             self.foot_left.publishers(&self.node),
             self.inputs.foot_left.total,
+            self.inputs.foot_left.superseded,
             self.foot_left.undecodable(),
             self.inputs.foot_left.age(now),
         ));
@@ -554,6 +600,7 @@ impl Runtime {
             self.foot_right.topic(),
             self.foot_right.publishers(&self.node),
             self.inputs.foot_right.total,
+            self.inputs.foot_right.superseded,
             self.foot_right.undecodable(),
             self.inputs.foot_right.age(now),
         ));
@@ -561,6 +608,7 @@ impl Runtime {
             self.cmd_vel.topic(),
             self.cmd_vel.publishers(&self.node),
             self.inputs.cmd_vel.total,
+            self.inputs.cmd_vel.superseded,
             self.cmd_vel.undecodable(),
             self.inputs.cmd_vel.age(now),
         ));

@@ -41,6 +41,8 @@ pub enum StartError {
     Model(#[from] pta_core::ModelError),
     #[error("parameter {0}")]
     Params(#[from] ConfigError),
+    #[error("{0}")]
+    Realtime(#[from] super::realtime::RealtimeError),
     /// A parameter problem, with where the offending value came from.
     #[error("{error} ({origin})")]
     From {
@@ -124,12 +126,14 @@ fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
 }
 
 /// Runs the node until SIGINT/SIGTERM. `ros` is the parsed `--ros-args`; `record` (the
-/// `--record` flag) overrides the `record_path` parameter. A start-up error about a parameter
-/// says which `-p` or `--params-file` set it.
+/// `--record` flag) overrides the `record_path` parameter, `realtime` (the
+/// `--realtime-priority` flag) the `realtime.priority` parameter. A start-up error about a
+/// parameter says which `-p` or `--params-file` set it.
 pub fn run(
     ros: RosArgs,
     stop: &Shutdown,
     record: Option<std::path::PathBuf>,
+    realtime: Option<i32>,
 ) -> Result<RunSummary, StartError> {
     let origins = match ros.node_identity(NODE_NAME, "/") {
         Ok(id) => {
@@ -138,13 +142,14 @@ pub fn run(
         }
         Err(_) => Vec::new(),
     };
-    start_and_run(ros, stop, record).map_err(|e| e.with_origin(&origins))
+    start_and_run(ros, stop, record, realtime).map_err(|e| e.with_origin(&origins))
 }
 
 fn start_and_run(
     ros: RosArgs,
     stop: &Shutdown,
     record: Option<std::path::PathBuf>,
+    realtime: Option<i32>,
 ) -> Result<RunSummary, StartError> {
     check_unknown_overrides(&ros)?;
     let defaults = crate::bridge::params::bundled().map_err(|e| StartError::Args(e.to_string()))?;
@@ -170,6 +175,11 @@ fn start_and_run(
         ..RuntimeConfig::default()
     };
     let mut rt = Runtime::new(node, cfg).map_err(|e| StartError::Node(e.to_string()))?;
+    // Before the recorder's thread starts (it stays on the normal scheduler) and the loop.
+    if let Some(req) = realtime_request(&rt, realtime) {
+        let granted = super::realtime::enter(&req)?;
+        log.info(&granted.describe());
+    }
     announce(&rt, &model, &params);
     let record_path = match rt.node().params().get("record_path") {
         Some(ParamValue::String(s)) => s.clone(),
@@ -190,6 +200,23 @@ fn start_and_run(
         None => {}
     }
     Ok(summary)
+}
+
+/// The real-time request: the flag, else the `realtime.priority` parameter if not 0.
+fn realtime_request(rt: &Runtime, flag: Option<i32>) -> Option<super::realtime::Request> {
+    if let Some(p) = flag {
+        return Some(super::realtime::Request {
+            priority: p,
+            origin: format!("--realtime-priority {p}"),
+        });
+    }
+    match rt.node().params().get("realtime.priority") {
+        Some(ParamValue::Integer(p)) if *p != 0 => Some(super::realtime::Request {
+            priority: i32::try_from(*p).unwrap_or(i32::MAX),
+            origin: format!("parameter realtime.priority = {p}"),
+        }),
+        _ => None,
+    }
 }
 
 /// Starts recording; a path that cannot be written is reported, and the node walks on
