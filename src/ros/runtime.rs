@@ -372,14 +372,22 @@ impl Runtime {
     /// samples are added to them. Of more than `max_samples_per_tick` the newest are kept and
     /// the rest counted as superseded: a flood never leaves the newest sample in the queue
     /// behind older ones, and each sample keeps its arrival time (see [`Latest`]).
-    fn take_inputs(&mut self, now: Time, fresh: bool) {
+    ///
+    /// On system time `since_deadline` is how long ago the tick was due. A sample's age is
+    /// measured against the system clock when it is taken (RustDDS stamps it on that clock)
+    /// and carried over to the tick's time base, so a step of the system clock (NTP) between
+    /// the node's start and now does not make every sample look old or new.
+    fn take_inputs(&mut self, now: Time, since_deadline: Duration, fresh: bool) {
         let max = self.cfg.max_samples_per_tick;
         let wall = matches!(self.ticker.source(), TimeSource::Wall);
+        let since = i64::try_from(since_deadline.as_nanos()).unwrap_or(i64::MAX);
+        #[allow(clippy::too_many_arguments)]
         fn take<T: 'static + Clone + serde::de::DeserializeOwned>(
             sub: &mut TopicSubscription<T>,
             slot: &mut Latest<T>,
             max: usize,
             now: Time,
+            since_deadline: i64,
             wall: bool,
             fresh: bool,
         ) {
@@ -394,9 +402,14 @@ impl Runtime {
                 return;
             }
             slot.total += got.len() as u64;
+            let sys_now = Time::now_system().to_nanos();
             for (m, arrived) in got {
                 let at = match arrived {
-                    Some(a) if wall && a.to_nanos() < now.to_nanos() => a,
+                    Some(a) if wall => {
+                        // how long before the tick's deadline it came; 0 if after it
+                        let before_tick = (sys_now - a.to_nanos()) - since_deadline;
+                        Time::from_nanos(now.to_nanos() - before_tick.max(0))
+                    }
                     _ => now,
                 };
                 slot.batch.push(m);
@@ -417,6 +430,7 @@ impl Runtime {
             &mut self.inputs.foot_left,
             max,
             now,
+            since,
             wall,
             fresh,
         );
@@ -425,6 +439,7 @@ impl Runtime {
             &mut self.inputs.foot_right,
             max,
             now,
+            since,
             wall,
             fresh,
         );
@@ -433,6 +448,7 @@ impl Runtime {
             &mut self.inputs.cmd_vel,
             max,
             now,
+            since,
             wall,
             fresh,
         );
@@ -455,7 +471,7 @@ impl Runtime {
             && Instant::now() < deadline
         {
             std::thread::sleep(Duration::from_micros(100));
-            self.take_inputs(now, false);
+            self.take_inputs(now, Duration::ZERO, false);
         }
     }
 
@@ -693,7 +709,7 @@ impl Runtime {
                 .saturating_duration_since(Instant::now())
                 .min(Duration::from_millis(50));
             if let Wait::Tick(t) = self.ticker.wait(budget) {
-                self.take_inputs(t.stamp, true);
+                self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), true);
                 self.sync_sim_inputs(t.stamp);
                 self.record_inputs(t.stamp);
                 let info = TickInfo {
