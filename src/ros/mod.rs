@@ -11,6 +11,7 @@
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`name_watch`] | another node with this node's name in the graph (`ros_discovery_info`) | DDS |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
+//! | [`realtime`] | real-time mode: SCHED_FIFO for the loop and the DDS receive thread, locked memory | syscalls |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
 //! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
 //!
@@ -40,5 +41,6 @@ pub mod node;
 pub mod param_services;
 pub mod param_wire;
 pub mod qos;
+pub mod realtime;
 pub mod runtime;
 pub mod walker_node;
