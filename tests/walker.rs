@@ -369,6 +369,7 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
     let (model, mut p) = setup();
     walking(&mut p, 3);
     let max = p.contact.late_descent_max;
+    let hip_height = p.gait.hip_height;
     let mut w = Walker::new(model, p, 0.0).expect("walker");
     let sim = Sim {
         ground: lowered_under_second_step,
@@ -383,6 +384,15 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
     assert_eq!(touchdowns(&events, Touchdown::NoContact), 0);
     assert!(lowest < -0.0095 && lowest > -max, "lowest foot {lowest}");
     assert_eq!(w.status().phase, PhaseKind::Stand);
+    assert_eq!(w.counters().unreachable_setpoints, 0);
+    // Standing with the hip at the walking height above the lower foot.
+    let s = w.status().targets;
+    let low = s.feet[0].p.z().min(s.feet[1].p.z());
+    assert!(
+        (s.hip.p.z() - low - hip_height).abs() < 1e-6,
+        "hip {} over the lower foot at {low}",
+        s.hip.p.z()
+    );
     let (model, mut p) = setup();
     walking(&mut p, 3);
     let mut w = Walker::new(model, p, 0.0).expect("walker");
@@ -397,6 +407,7 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
 fn descent_into_nothing_is_bounded() {
     let (model, mut p) = setup();
     walking(&mut p, 2);
+    let hip_height = p.gait.hip_height;
     let max = p.contact.late_descent_max;
     let mut w = Walker::new(model, p, 0.0).expect("walker");
     let sim = Sim {
@@ -410,9 +421,79 @@ fn descent_into_nothing_is_bounded() {
         "the foot went to {lowest}, bound {max}"
     );
     assert_eq!(w.counters().landings_without_contact, 1);
-    // It stopped there rather than walk on into nothing.
+    // The default depth is within the legs' reach: searched in full, no setpoint held.
+    assert_eq!(w.counters().limited_descents, 0);
+    assert_eq!(w.counters().unreachable_setpoints, 0);
+    // It stopped rather than walk on into nothing.
     assert_eq!(w.status().phase, PhaseKind::Stand);
     assert!(!w.is_walking());
+    assert_back_on_known_ground(&w, hip_height);
+}
+
+/// A search deeper than the legs reach (late_descent_max 0.15 m, the hip at about 0.2 m) ends
+/// where they end, reported once; every setpoint of the walk has a solution inside the URDF
+/// limits (none held and jumped), and the robot stops in double support.
+#[test]
+fn descent_ends_where_the_legs_end() {
+    let (model, mut p) = setup();
+    walking(&mut p, 2);
+    p.contact.late_descent_max = 0.15;
+    let hip_height = p.gait.hip_height;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: cliff,
+        cop_dx: 0.0,
+    };
+    let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 40.0);
+    let limited: Vec<_> = events
+        .iter()
+        .filter_map(|(_, e)| match e {
+            Event::DescentLimited { depth, asked, .. } => Some((*depth, *asked)),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(limited.len(), 1, "{events:?}");
+    let (depth, asked) = limited[0];
+    assert_eq!(asked, 0.15);
+    // Deeper than the default search (the hip goes down with the foot), short of the asked one.
+    assert!(depth > 0.03 && depth < 0.15, "depth {depth}");
+    assert!(
+        lowest > -0.15 && (lowest + depth).abs() < 1e-5,
+        "the foot went to {lowest}, limited depth {depth}"
+    );
+    assert_eq!(touchdowns(&events, Touchdown::NoContact), 1, "{events:?}");
+    assert_eq!(w.counters().limited_descents, 1);
+    assert_eq!(w.counters().unreachable_setpoints, 0);
+    assert_eq!(w.counters().clamped_setpoints, 0);
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    assert!(!w.is_walking());
+    assert_back_on_known_ground(&w, hip_height);
+    // C1 through the descent and the way back.
+    let (model, mut p) = setup();
+    walking(&mut p, 2);
+    p.contact.late_descent_max = 0.15;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let jump = velocity_jumps(&mut w, &sim, 0.0, 40.0);
+    assert!(
+        jump < 1e-3,
+        "velocity jumps by {jump} m/s beyond its acceleration"
+    );
+}
+
+/// After a search that found no ground: both soles on the flat ground they started on (the
+/// swing foot went back to where it lifted off), the hip at the walking height above them.
+fn assert_back_on_known_ground(w: &Walker, hip_height: f64) {
+    let s = w.status().targets;
+    for f in s.feet {
+        assert!(f.p.z().abs() < 1e-9, "sole at {:?}", f.p);
+        assert!(f.v.coords.norm() < 1e-12);
+    }
+    assert!(
+        (s.feet[0].p.x() - s.feet[1].p.x()).abs() < 1e-9,
+        "soles side by side: {:?}",
+        s.feet
+    );
+    assert!((s.hip.p.z() - hip_height).abs() < 1e-9, "hip {:?}", s.hip.p);
 }
 
 #[test]

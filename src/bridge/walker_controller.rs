@@ -318,6 +318,12 @@ impl WalkerController {
                     )),
                     Touchdown::OnTime | Touchdown::Timed => {}
                 },
+                Event::DescentLimited { side, depth, asked } => self.log.warn(&format!(
+                    "{side} foot: the search for lower ground ends {:.1} mm below the planned \
+                     landing, where the legs end (contact.late_descent_max {:.1} mm)",
+                    depth * 1e3,
+                    asked * 1e3
+                )),
                 Event::SensorsLive(true) => self.log.info("foot pressure live: closed loop"),
                 Event::SensorsLive(false) => self.log.warn(&format!(
                     "no fresh foot pressure for {} s: walking open loop",
@@ -489,6 +495,7 @@ impl Controller for WalkerController {
             KeyValue::new("early_touchdowns", c.early_touchdowns),
             KeyValue::new("late_touchdowns", c.late_touchdowns),
             KeyValue::new("landings_without_contact", c.landings_without_contact),
+            KeyValue::new("limited_descents", c.limited_descents),
             KeyValue::new("rejected_wrong_length", c.rejected_wrong_length),
             KeyValue::new("rejected_not_finite", c.rejected_not_finite),
             KeyValue::new("rejected_negative_force", c.rejected_negative),

@@ -34,6 +34,13 @@ pub enum Event {
         /// Time into the single support.
         at: f64,
     },
+    /// The search for lower ground is shorter than `contact.late_descent_max` (`asked`): at
+    /// `depth` below the planned landing the legs end (the planning IK's limits).
+    DescentLimited {
+        side: Side,
+        depth: f64,
+        asked: f64,
+    },
     SensorsLive(bool),
     ParamsApplied,
 }
@@ -46,6 +53,8 @@ pub struct Counters {
     pub early_touchdowns: u64,
     pub late_touchdowns: u64,
     pub landings_without_contact: u64,
+    /// Searches for lower ground cut short where the legs end.
+    pub limited_descents: u64,
     /// Setpoints with at least one joint clamped into its limits.
     pub clamped_setpoints: u64,
     /// Setpoints whose targets the legs could not reach (the previous setpoint was held).

@@ -86,6 +86,6 @@ impl SingleSupport {
             });
             return Swing::Descending(descent);
         }
-        Swing::Ended(swing::no_ground(st, swing, local))
+        Swing::Ended(swing::no_ground(ctx, st, swing, local))
     }
 }

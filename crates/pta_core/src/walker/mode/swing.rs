@@ -6,6 +6,7 @@ use super::super::planning::drop_lookahead;
 use super::super::timeline::Scheduled;
 use super::swing_ended::SwingEnded;
 use crate::frames::Side;
+use crate::gait::hermite::Cubic;
 
 /// A swing whose end was decided, and whether deciding it changed the timeline.
 pub(super) struct Ended {
@@ -103,15 +104,52 @@ pub(super) fn touchdown_at_end(
     }
 }
 
-/// No ground within reach: do not walk on into it. The step ends in double support and the
-/// robot stops there, until a new command.
-pub(super) fn no_ground(st: &mut TickState, swing: Side, local: f64) -> Ended {
+/// No ground within reach: do not walk on into it. The swing foot goes back to where it
+/// lifted off (up to the forward swing's apex, back over the spot, down onto it; Ts / 2 each, C1 from rest to rest) while the hip returns to the
+/// walking height above the lower foot; the step ends in double support on known ground and
+/// the robot stops there, until a new command.
+pub(super) fn no_ground(ctx: &TickContext, st: &mut TickState, swing: Side, local: f64) -> Ended {
     st.counters.landings_without_contact += 1;
     st.events.push(Event::Touchdown {
         side: swing,
         kind: Touchdown::NoContact,
         at: local,
     });
+    let gait = &ctx.params.gait;
+    let half = 0.5 * gait.single_support_duration;
+    let phase = &mut st.plan.timeline.current_mut().phase;
+    let stance = phase.feet[swing.other().index()].end().p;
+    let foot = &mut phase.feet[swing.index()];
+    let (lift, here) = (foot.start().p, foot.end().p);
+    // The forward swing's apex (its first piece ends there, Eq. 21): the swing height above
+    // the higher of the lift-off spot and the planned landing.
+    let apex = foot.axes[2]
+        .pieces()
+        .next()
+        .map_or(lift.z(), |(_, c)| c.end().p);
+    let top = apex.max(lift.z() + gait.swing_height);
+    for i in 0..2 {
+        let p = lift.coords[i];
+        let axis = foot.axes[i];
+        let q = axis.end().p;
+        foot.axes[i] = axis
+            .then(Cubic::constant(q, half))
+            .then(Cubic::hermite(q, 0.0, p, 0.0, half));
+    }
+    let z = foot.axes[2];
+    foot.axes[2] = z
+        .then(Cubic::hermite(here.z(), 0.0, top, 0.0, half))
+        .then(Cubic::hermite(top, 0.0, lift.z(), 0.0, half));
+    let hip = phase.hip.axes[2];
+    let h = hip.end().p;
+    phase.hip.axes[2] = hip.then(Cubic::hermite(
+        h,
+        0.0,
+        stance.z().min(lift.z()) + gait.hip_height,
+        0.0,
+        half,
+    ));
+    phase.duration = local + 2.0 * half;
     st.request.stop();
     drop_lookahead(st);
     Ended {
