@@ -22,6 +22,7 @@ pta_walker:
     control:
       rate_hz: 200.0                # control ticks per second (10 .. 1000)
       window_points: 20             # JointTrajectory points per tick, 1/rate_hz apart
+      max_joint_acceleration: 200.0 # rad/s^2, every published point (the URDF gives none)
     # The PTA gait (paper section 4). Ts = 2 s and Ls = 10 cm are the paper's flat-ground walk.
     gait:
       single_support_duration: 2.0  # Ts [s]

@@ -5,7 +5,8 @@
 //! URDF's position and velocity limits: each point inside the position limits with a finite
 //! velocity inside the velocity limit, and the finite difference between consecutive points —
 //! and between a window's first point and the previous window's first point — no faster than
-//! the velocity limit.
+//! the velocity limit; every written acceleration, and the change of that finite-difference
+//! velocity from one point to the next, within `control.max_joint_acceleration`.
 
 #[path = "../src/testing.rs"]
 mod testing;
@@ -175,8 +176,9 @@ fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
     let dt = p.control_period();
     let mut rng = Lcg(case.seed);
     let mut bad = Vec::new();
-    let mut prev_first: Option<(f64, [f64; 10])> = None;
+    let mut prev_first: Option<(f64, [f64; 10], [f64; 10])> = None;
     let tol = 1e-9;
+    let amax = p.control.max_joint_acceleration;
     let mut t = 0.0;
     let mut tick: u64 = 0;
     while t < case.seconds && bad.len() < 5 {
@@ -184,11 +186,16 @@ fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
         w.tick(t);
         let win = w.window();
         let mut last = prev_first;
+        let mut first = None;
         for (k, sp) in win.iter().enumerate() {
+            let mut v = sp.joints.qd;
             for (i, j) in model.joints.iter().enumerate() {
-                let (q, qd) = (sp.joints.q[i], sp.joints.qd[i]);
-                if !(q.is_finite() && qd.is_finite()) {
-                    bad.push(format!("t {t:.3} point {k} {}: q {q} qd {qd}", j.name));
+                let (q, qd, qdd) = (sp.joints.q[i], sp.joints.qd[i], sp.joints.qdd[i]);
+                if !(q.is_finite() && qd.is_finite() && qdd.is_finite()) {
+                    bad.push(format!(
+                        "t {t:.3} point {k} {}: q {q} qd {qd} qdd {qdd}",
+                        j.name
+                    ));
                 } else if q < j.lower - tol || q > j.upper + tol {
                     bad.push(format!(
                         "t {t:.3} point {k} {}: q {q:.4} outside [{:.4}, {:.4}]",
@@ -199,11 +206,17 @@ fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
                         "t {t:.3} point {k} {}: qd {qd:.3} beyond {:.3} rad/s",
                         j.name, j.velocity
                     ));
+                } else if qdd.abs() > amax * (1.0 + tol) {
+                    bad.push(format!(
+                        "t {t:.3} point {k} {}: qdd {qdd:.1} beyond {amax:.1} rad/s^2",
+                        j.name
+                    ));
                 }
-                if let Some((t0, q0)) = last {
+                if let Some((t0, q0, v0)) = last {
                     let span = sp.time - t0;
                     if span > 0.0 {
-                        let rate = (q - q0[i]).abs() / span;
+                        v[i] = (q - q0[i]) / span;
+                        let rate = v[i].abs();
                         if rate > j.velocity * (1.0 + 1e-6) + 1e-9 / span {
                             bad.push(format!(
                                 "t {t:.3} point {k} {}: moves {:.4} rad in {:.4} s = {rate:.2} rad/s (limit {:.2})",
@@ -213,12 +226,22 @@ fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
                                 j.velocity
                             ));
                         }
+                        let acc = (v[i] - v0[i]).abs() / span;
+                        if acc > amax * (1.0 + 1e-6) + 1e-9 / (span * span) {
+                            bad.push(format!(
+                                "t {t:.3} point {k} {}: velocity {:.3} -> {:.3} rad/s in {span:.4} s = {acc:.1} rad/s^2 (bound {amax:.1})",
+                                j.name, v0[i], v[i]
+                            ));
+                        }
                     }
                 }
             }
-            last = Some((sp.time, sp.joints.q));
+            last = Some((sp.time, sp.joints.q, v));
+            if first.is_none() {
+                first = last;
+            }
         }
-        prev_first = win.first().map(|sp| (sp.time, sp.joints.q));
+        prev_first = first;
         tick += 1;
         t += if case.jump_every > 0 && tick % u64::from(case.jump_every) == 0 {
             case.jump

@@ -100,6 +100,7 @@ impl Params {
             control: ControlParams {
                 rate_hz: 200.0,
                 window_points: 20,
+                max_joint_acceleration: 200.0,
             },
             gait: GaitParams {
                 single_support_duration: 2.0,

@@ -92,6 +92,8 @@ param_table! {
      "control loop rate [Hz]; one JointTrajectory window per tick"),
     ("control.window_points", [control.window_points], u32, r(1.0, 200.0), false,
      "points per JointTrajectory window, one control period apart"),
+    ("control.max_joint_acceleration", [control.max_joint_acceleration], f64, r(1.0, 1.0e5), false,
+     "bound on every published joint acceleration [rad/s^2], as written and between consecutive points; planned walks must stay inside it"),
     ("gait.single_support_duration", [gait.single_support_duration], f64, r(0.3, 20.0), false,
      "Ts: single-support duration [s]"),
     ("gait.double_support_duration", [gait.double_support_duration], f64, r(0.1, 20.0), false,

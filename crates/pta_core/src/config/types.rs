@@ -27,6 +27,8 @@ pub struct SensorParams {
 pub struct ControlParams {
     pub rate_hz: f64,
     pub window_points: u32,
+    /// The bound on every published joint acceleration [rad/s^2] (the URDF has none).
+    pub max_joint_acceleration: f64,
 }
 
 /// The PTA gait (paper section 4), plus the double support the paper leaves open.

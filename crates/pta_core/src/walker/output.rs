@@ -56,7 +56,7 @@ pub struct Setpoints {
     servo_offsets: Vec<[f64; DRIVEN_JOINTS]>,
     /// Time and positions of the previous window's first point: where the joints are being
     /// sent now, from which the next window may move only as fast as the velocity limits allow.
-    anchor: Option<(f64, [f64; DRIVEN_JOINTS])>,
+    anchor: Option<Anchor>,
 }
 
 impl Setpoints {
@@ -203,6 +203,7 @@ impl Setpoints {
         let mut window = std::mem::take(&mut self.window);
         window.clear();
         let stiffness = src.params.servo.stiffness;
+        let max_acceleration = src.params.control.max_joint_acceleration;
         let mut offsets = std::mem::take(&mut self.servo_offsets);
         offsets.clear();
         let (targets, joints) = now;
@@ -254,8 +255,17 @@ impl Setpoints {
             }
         }
         self.servo_offsets = offsets;
-        let anchor = self.anchor.unwrap_or((t, joints.q));
-        self.anchor = limit_rates(model, anchor, &mut window, counters);
+        // The first window has nothing before it to keep to: it starts where it is.
+        let anchor = self.anchor.or_else(|| {
+            window
+                .first()
+                .map(|sp| (sp.time, sp.joints.q, sp.joints.qd))
+        });
+        let Some(anchor) = anchor else {
+            self.window = window;
+            return;
+        };
+        self.anchor = limit_rates(model, max_acceleration, dt, anchor, &mut window, counters);
         self.window = window;
     }
 
@@ -310,47 +320,96 @@ impl Setpoints {
     }
 }
 
-/// Keeps the window reachable at the joints' velocity limits, whatever the targets did: from
-/// `anchor` (the previous window's first point) each point may move at most `velocity * span`
-/// from the point before it. A point beyond that is moved to the bound, with the velocity of
-/// that move and no acceleration, so a target that jumps (a replan, a target back within reach
-/// after being held) is approached at the limit rate instead. Within the limits nothing changes,
-/// bit for bit. The positions stay inside the position limits: each lies between a point that
-/// is inside them and its own target, which is. Returns the new anchor (the first point).
+/// The largest speed at which a move of `span` seconds still leaves room to stop within
+/// `distance`, in steps of the control period `dt` each slower by `acceleration * dt`
+/// (v^2 / 2a + v dt / 2 left after the move: the exact room such steps need).
+fn braking_speed(distance: f64, acceleration: f64, span: f64, dt: f64) -> f64 {
+    if distance <= 0.0 {
+        return 0.0;
+    }
+    let b = span + 0.5 * dt;
+    acceleration * ((b * b + 2.0 * distance / acceleration).sqrt() - b)
+}
+
+/// Where the limited stream was: a point's time, positions and the velocity of the move into
+/// it (finite difference from the point before).
+pub(super) type Anchor = (f64, [f64; DRIVEN_JOINTS], [f64; DRIVEN_JOINTS]);
+
+/// Keeps the window reachable at the joints' velocity limits and `max_acceleration`, whatever
+/// the targets did: from `anchor` (the previous window's first point and the velocity of the
+/// move into it) each point may move at most `velocity * span` from the point before it, and
+/// that move's velocity may differ from the one before by at most `max_acceleration * span`;
+/// it slows down in time to stop at the position limits and, towards a target out of range,
+/// at the target ([`braking_speed`]). A point beyond that is moved to the bound, with the velocity and the
+/// acceleration of that move, so a target that jumps (a replan, a target back within reach
+/// after being held) is approached at bounded rate and acceleration instead. Within the limits
+/// nothing changes, bit for bit. The position limits always win: a move that could not brake
+/// in time stops at the limit. Written accelerations are kept within `max_acceleration` too.
+/// Returns the new anchor (the first point).
 fn limit_rates(
     model: &RobotModel,
-    anchor: (f64, [f64; DRIVEN_JOINTS]),
+    max_acceleration: f64,
+    dt: f64,
+    anchor: Anchor,
     window: &mut [Setpoint],
     counters: &mut Counters,
-) -> Option<(f64, [f64; DRIVEN_JOINTS])> {
-    let (mut t0, mut q0) = anchor;
+) -> Option<Anchor> {
+    let (mut t0, mut q0, mut v0) = anchor;
+    let mut first = None;
     for sp in window.iter_mut() {
         let span = sp.time - t0;
+        let mut v = [0.0; DRIVEN_JOINTS];
         // A clock that went back (the walker is restarted on it): no previous point to keep to.
-        if span >= 0.0 {
+        if span > 0.0 {
             let mut limited = false;
             for (i, info) in model.joints.iter().enumerate() {
-                let step = info.velocity * span;
-                let (lo, hi) = (q0[i] - step, q0[i] + step);
                 let q = sp.joints.q[i];
-                if q < lo || q > hi {
-                    let qc = q.clamp(lo, hi);
-                    sp.joints.q[i] = qc;
-                    sp.joints.qd[i] = if span > 0.0 {
-                        ((qc - q0[i]) / span).clamp(-info.velocity, info.velocity)
-                    } else {
-                        0.0
-                    };
-                    sp.joints.qdd[i] = 0.0;
-                    limited = true;
+                let wanted = (q - q0[i]) / span;
+                let dv = max_acceleration * span;
+                // Never faster than what can still stop at a position limit.
+                let up = braking_speed(info.upper - q0[i], max_acceleration, span, dt);
+                let down = braking_speed(q0[i] - info.lower, max_acceleration, span, dt);
+                let lo = (v0[i] - dv).max(-info.velocity).max(-down);
+                let hi = (v0[i] + dv).min(info.velocity).min(up);
+                if wanted >= lo && wanted <= hi {
+                    v[i] = wanted;
+                    // The written acceleration is the IK's at the instant; a settling foot's
+                    // can peak above the bound for less than a period.
+                    sp.joints.qdd[i] = sp.joints.qdd[i].clamp(-max_acceleration, max_acceleration);
+                    continue;
                 }
+                // Towards the target, no faster than what still stops there.
+                let brake = braking_speed((q - q0[i]).abs(), max_acceleration, span, dt);
+                let toward = wanted.clamp(-brake, brake);
+                let vi = if lo <= hi {
+                    toward.clamp(lo, hi)
+                } else {
+                    // Too fast to keep every bound (a velocity from before a clock jump):
+                    // slow down as hard as allowed.
+                    0.0_f64
+                        .clamp(v0[i] - dv, v0[i] + dv)
+                        .clamp(-info.velocity, info.velocity)
+                };
+                let qc = (q0[i] + vi * span).clamp(info.lower, info.upper);
+                v[i] = (qc - q0[i]) / span;
+                sp.joints.q[i] = qc;
+                sp.joints.qd[i] = v[i];
+                sp.joints.qdd[i] =
+                    ((v[i] - v0[i]) / span).clamp(-max_acceleration, max_acceleration);
+                limited = true;
             }
             if limited {
                 counters.rate_limited_setpoints += 1;
             }
+        } else {
+            v = sp.joints.qd;
         }
         t0 = sp.time;
         q0 = sp.joints.q;
+        v0 = v;
+        if first.is_none() {
+            first = Some((t0, q0, v0));
+        }
     }
-    window.first().map(|sp| (sp.time, sp.joints.q))
+    first
 }
