@@ -33,6 +33,7 @@ pub(crate) mod optimize;
 pub(crate) mod output;
 pub(crate) mod plan;
 pub(crate) mod planning;
+pub(crate) mod rate_limit;
 pub(crate) mod request;
 pub(crate) mod staging;
 pub(crate) mod status;

@@ -6,6 +6,7 @@ use super::contact::Contact;
 use super::events::Counters;
 use super::feedback::{HipFeedback, ZmpPair};
 use super::optimize::support_of;
+use super::rate_limit;
 use super::status::{Setpoint, Status};
 use super::timeline::Timeline;
 use crate::config::Params;
@@ -56,7 +57,7 @@ pub struct Setpoints {
     servo_offsets: Vec<[f64; DRIVEN_JOINTS]>,
     /// Time and positions of the previous window's first point: where the joints are being
     /// sent now, from which the next window may move only as fast as the velocity limits allow.
-    anchor: Option<Anchor>,
+    anchor: Option<rate_limit::Anchor>,
 }
 
 impl Setpoints {
@@ -265,7 +266,8 @@ impl Setpoints {
             self.window = window;
             return;
         };
-        self.anchor = limit_rates(model, max_acceleration, dt, anchor, &mut window, counters);
+        self.anchor =
+            rate_limit::limit_rates(model, max_acceleration, dt, anchor, &mut window, counters);
         self.window = window;
     }
 
@@ -318,98 +320,4 @@ impl Setpoints {
         self.statics.torques(model, kin, soles, load, &mut tau);
         tau.map(|t| t / stiffness)
     }
-}
-
-/// The largest speed at which a move of `span` seconds still leaves room to stop within
-/// `distance`, in steps of the control period `dt` each slower by `acceleration * dt`
-/// (v^2 / 2a + v dt / 2 left after the move: the exact room such steps need).
-fn braking_speed(distance: f64, acceleration: f64, span: f64, dt: f64) -> f64 {
-    if distance <= 0.0 {
-        return 0.0;
-    }
-    let b = span + 0.5 * dt;
-    acceleration * ((b * b + 2.0 * distance / acceleration).sqrt() - b)
-}
-
-/// Where the limited stream was: a point's time, positions and the velocity of the move into
-/// it (finite difference from the point before).
-pub(super) type Anchor = (f64, [f64; DRIVEN_JOINTS], [f64; DRIVEN_JOINTS]);
-
-/// Keeps the window reachable at the joints' velocity limits and `max_acceleration`, whatever
-/// the targets did: from `anchor` (the previous window's first point and the velocity of the
-/// move into it) each point may move at most `velocity * span` from the point before it, and
-/// that move's velocity may differ from the one before by at most `max_acceleration * span`;
-/// it slows down in time to stop at the position limits and, towards a target out of range,
-/// at the target ([`braking_speed`]). A point beyond that is moved to the bound, with the velocity and the
-/// acceleration of that move, so a target that jumps (a replan, a target back within reach
-/// after being held) is approached at bounded rate and acceleration instead. Within the limits
-/// nothing changes, bit for bit. The position limits always win: a move that could not brake
-/// in time stops at the limit. Written accelerations are kept within `max_acceleration` too.
-/// Returns the new anchor (the first point).
-fn limit_rates(
-    model: &RobotModel,
-    max_acceleration: f64,
-    dt: f64,
-    anchor: Anchor,
-    window: &mut [Setpoint],
-    counters: &mut Counters,
-) -> Option<Anchor> {
-    let (mut t0, mut q0, mut v0) = anchor;
-    let mut first = None;
-    for sp in window.iter_mut() {
-        let span = sp.time - t0;
-        let mut v = [0.0; DRIVEN_JOINTS];
-        // A clock that went back (the walker is restarted on it): no previous point to keep to.
-        if span > 0.0 {
-            let mut limited = false;
-            for (i, info) in model.joints.iter().enumerate() {
-                let q = sp.joints.q[i];
-                let wanted = (q - q0[i]) / span;
-                let dv = max_acceleration * span;
-                // Never faster than what can still stop at a position limit.
-                let up = braking_speed(info.upper - q0[i], max_acceleration, span, dt);
-                let down = braking_speed(q0[i] - info.lower, max_acceleration, span, dt);
-                let lo = (v0[i] - dv).max(-info.velocity).max(-down);
-                let hi = (v0[i] + dv).min(info.velocity).min(up);
-                if wanted >= lo && wanted <= hi {
-                    v[i] = wanted;
-                    // The written acceleration is the IK's at the instant; a settling foot's
-                    // can peak above the bound for less than a period.
-                    sp.joints.qdd[i] = sp.joints.qdd[i].clamp(-max_acceleration, max_acceleration);
-                    continue;
-                }
-                // Towards the target, no faster than what still stops there.
-                let brake = braking_speed((q - q0[i]).abs(), max_acceleration, span, dt);
-                let toward = wanted.clamp(-brake, brake);
-                let vi = if lo <= hi {
-                    toward.clamp(lo, hi)
-                } else {
-                    // Too fast to keep every bound (a velocity from before a clock jump):
-                    // slow down as hard as allowed.
-                    0.0_f64
-                        .clamp(v0[i] - dv, v0[i] + dv)
-                        .clamp(-info.velocity, info.velocity)
-                };
-                let qc = (q0[i] + vi * span).clamp(info.lower, info.upper);
-                v[i] = (qc - q0[i]) / span;
-                sp.joints.q[i] = qc;
-                sp.joints.qd[i] = v[i];
-                sp.joints.qdd[i] =
-                    ((v[i] - v0[i]) / span).clamp(-max_acceleration, max_acceleration);
-                limited = true;
-            }
-            if limited {
-                counters.rate_limited_setpoints += 1;
-            }
-        } else {
-            v = sp.joints.qd;
-        }
-        t0 = sp.time;
-        q0 = sp.joints.q;
-        v0 = v;
-        if first.is_none() {
-            first = Some((t0, q0, v0));
-        }
-    }
-    first
 }
