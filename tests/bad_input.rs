@@ -291,6 +291,21 @@ fn parameters_the_robot_cannot_walk_with() {
         .expect("in range");
     let e = pta_core::check_params(&model, &p).unwrap_err();
     assert!(e.reason.contains("joint "), "{e}");
+    // A bound on the joints' accelerations below what the largest steps need (about 28
+    // rad/s^2 at the defaults): refused, naming the bound, the joint and the value.
+    let mut p = params();
+    p.set("control.max_joint_acceleration", &Value::Double(10.0))
+        .expect("in range");
+    let e = pta_core::check_params(&model, &p).unwrap_err();
+    assert_eq!(e.key, "control.max_joint_acceleration");
+    assert_mentions(
+        &e.reason,
+        &["rad/s^2", "beyond control.max_joint_acceleration 10.0"],
+    );
+    let mut p = params();
+    p.set("control.max_joint_acceleration", &Value::Double(60.0))
+        .expect("in range");
+    pta_core::check_params(&model, &p).expect("the defaults need less than 60 rad/s^2");
 }
 
 #[test]

@@ -101,8 +101,12 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ConfigErr
             continue;
         }
         check_walk(model, params, &mut kin, cmd, separation).map_err(|(t, e)| {
+            let key = match e {
+                WalkCheckError::Acceleration { .. } => "control.max_joint_acceleration",
+                _ => name,
+            };
             ConfigError::new(
-                name,
+                key,
                 format!(
                     "with these gait parameters, a walk with steps of {:.3} m forward and {:.3} m sideways (the largest {name} allows) is not possible: {t:.2} s after its start {e}",
                     cmd.length, cmd.lateral
@@ -118,6 +122,11 @@ pub fn check_params(model: &RobotModel, params: &Params) -> Result<(), ConfigErr
 enum WalkCheckError {
     Body(BodyError),
     Margin(f64),
+    Acceleration {
+        joint: String,
+        value: f64,
+        bound: f64,
+    },
 }
 
 impl std::fmt::Display for WalkCheckError {
@@ -129,13 +138,21 @@ impl std::fmt::Display for WalkCheckError {
                 "the model ZMP {:.4} m outside the stance sole in single support (no choice of the planner keeps it inside)",
                 -m
             ),
+            WalkCheckError::Acceleration {
+                joint,
+                value,
+                bound,
+            } => write!(
+                f,
+                "{joint} accelerates at {value:.1} rad/s^2, beyond control.max_joint_acceleration {bound:.1} rad/s^2"
+            ),
         }
     }
 }
 
 /// Plans a start, three steps and a stop with `cmd` exactly as the walker would, and samples
-/// every phase at 100 Hz through the planning IK, the URDF limits and the model ZMP: the model
-/// ZMP must stay inside the stance sole throughout single support.
+/// every phase at 100 Hz through the planning IK, the URDF limits, the acceleration bound and
+/// the model ZMP: the model ZMP must stay inside the stance sole throughout single support.
 fn check_walk(
     model: &RobotModel,
     params: &Params,
@@ -163,6 +180,21 @@ fn check_walk(
                     .map_err(|e| (t0 + t, WalkCheckError::Body(e)))?;
                 if phase.kind == PhaseKind::Single && m.signed < 0.0 {
                     return Err((t0 + t, WalkCheckError::Margin(m.signed)));
+                }
+                // The planning IK passed at this sample: the joints' accelerations.
+                let c = phase.eval(t);
+                if let Ok(j) = model.solve_legs(&c.hip, &c.feet) {
+                    let bound = params.control.max_joint_acceleration;
+                    if let Some((i, a)) = j.qdd.iter().enumerate().find(|(_, a)| a.abs() > bound) {
+                        return Err((
+                            t0 + t,
+                            WalkCheckError::Acceleration {
+                                joint: model.joints[i].name.to_string(),
+                                value: *a,
+                                bound,
+                            },
+                        ));
+                    }
                 }
             }
             Ok(())
