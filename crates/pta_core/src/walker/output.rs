@@ -6,6 +6,7 @@ use super::contact::Contact;
 use super::events::Counters;
 use super::feedback::{HipFeedback, ZmpPair};
 use super::optimize::support_of;
+use super::rate_limit;
 use super::status::{Setpoint, Status};
 use super::timeline::Timeline;
 use crate::config::Params;
@@ -56,7 +57,7 @@ pub struct Setpoints {
     servo_offsets: Vec<[f64; DRIVEN_JOINTS]>,
     /// Time and positions of the previous window's first point: where the joints are being
     /// sent now, from which the next window may move only as fast as the velocity limits allow.
-    anchor: Option<(f64, [f64; DRIVEN_JOINTS])>,
+    anchor: Option<rate_limit::Anchor>,
 }
 
 impl Setpoints {
@@ -203,6 +204,7 @@ impl Setpoints {
         let mut window = std::mem::take(&mut self.window);
         window.clear();
         let stiffness = src.params.servo.stiffness;
+        let max_acceleration = src.params.control.max_joint_acceleration;
         let mut offsets = std::mem::take(&mut self.servo_offsets);
         offsets.clear();
         let (targets, joints) = now;
@@ -254,8 +256,18 @@ impl Setpoints {
             }
         }
         self.servo_offsets = offsets;
-        let anchor = self.anchor.unwrap_or((t, joints.q));
-        self.anchor = limit_rates(model, anchor, &mut window, counters);
+        // The first window has nothing before it to keep to: it starts where it is.
+        let anchor = self.anchor.or_else(|| {
+            window
+                .first()
+                .map(|sp| (sp.time, sp.joints.q, sp.joints.qd))
+        });
+        let Some(anchor) = anchor else {
+            self.window = window;
+            return;
+        };
+        self.anchor =
+            rate_limit::limit_rates(model, max_acceleration, dt, anchor, &mut window, counters);
         self.window = window;
     }
 
@@ -308,49 +320,4 @@ impl Setpoints {
         self.statics.torques(model, kin, soles, load, &mut tau);
         tau.map(|t| t / stiffness)
     }
-}
-
-/// Keeps the window reachable at the joints' velocity limits, whatever the targets did: from
-/// `anchor` (the previous window's first point) each point may move at most `velocity * span`
-/// from the point before it. A point beyond that is moved to the bound, with the velocity of
-/// that move and no acceleration, so a target that jumps (a replan, a target back within reach
-/// after being held) is approached at the limit rate instead. Within the limits nothing changes,
-/// bit for bit. The positions stay inside the position limits: each lies between a point that
-/// is inside them and its own target, which is. Returns the new anchor (the first point).
-fn limit_rates(
-    model: &RobotModel,
-    anchor: (f64, [f64; DRIVEN_JOINTS]),
-    window: &mut [Setpoint],
-    counters: &mut Counters,
-) -> Option<(f64, [f64; DRIVEN_JOINTS])> {
-    let (mut t0, mut q0) = anchor;
-    for sp in window.iter_mut() {
-        let span = sp.time - t0;
-        // A clock that went back (the walker is restarted on it): no previous point to keep to.
-        if span >= 0.0 {
-            let mut limited = false;
-            for (i, info) in model.joints.iter().enumerate() {
-                let step = info.velocity * span;
-                let (lo, hi) = (q0[i] - step, q0[i] + step);
-                let q = sp.joints.q[i];
-                if q < lo || q > hi {
-                    let qc = q.clamp(lo, hi);
-                    sp.joints.q[i] = qc;
-                    sp.joints.qd[i] = if span > 0.0 {
-                        ((qc - q0[i]) / span).clamp(-info.velocity, info.velocity)
-                    } else {
-                        0.0
-                    };
-                    sp.joints.qdd[i] = 0.0;
-                    limited = true;
-                }
-            }
-            if limited {
-                counters.rate_limited_setpoints += 1;
-            }
-        }
-        t0 = sp.time;
-        q0 = sp.joints.q;
-    }
-    window.first().map(|sp| (sp.time, sp.joints.q))
 }
