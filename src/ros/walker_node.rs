@@ -14,6 +14,7 @@ use super::runtime::{RunSummary, Runtime, RuntimeConfig, Shutdown};
 use crate::bridge::walker_controller::{
     param_specs, params_from_set, validator, WalkerController, WalkerLog, GROUPS,
 };
+use crate::bridge::params::NODE_INT_PARAMS;
 use pta_core::RobotModel;
 use pta_core::{ConfigError, Params, DESCRIPTORS};
 use ros_args::{LogSeverity, ParamValue, RosArgs};
@@ -107,13 +108,23 @@ fn check_unknown_overrides(ros: &RosArgs) -> Result<(), StartError> {
     let overrides = ros
         .load_parameter_overrides(&cwd)
         .map_err(|e| StartError::Args(e.to_string()))?;
+    // The walker's groups and the node's own `realtime` group.
+    let known: Vec<&str> = DESCRIPTORS
+        .iter()
+        .map(|d| d.name)
+        .chain(NODE_INT_PARAMS.iter().map(|p| p.0))
+        .collect();
+    let group = |n: &str| n.split('.').next().map(str::to_owned);
     for (name, _) in overrides.for_node(&fqn) {
-        let ours = GROUPS.iter().any(|g| name.starts_with(&format!("{g}.")));
-        if ours && !DESCRIPTORS.iter().any(|d| d.name == name) {
-            let close = DESCRIPTORS
+        let ours = GROUPS
+            .iter()
+            .chain(["realtime"].iter())
+            .any(|g| name.starts_with(&format!("{g}.")));
+        if ours && !known.contains(&name.as_str()) {
+            let close = known
                 .iter()
-                .filter(|d| d.name.split('.').next() == name.split('.').next())
-                .map(|d| d.name)
+                .filter(|k| group(k) == group(&name))
+                .copied()
                 .collect::<Vec<_>>()
                 .join(", ");
             return Err(StartError::Params(ConfigError::new(

@@ -1284,6 +1284,10 @@ def test_params_file_overrides(ros, walker, tmp_path):
     (["-p", "control.window_points:=abc"], 1, r"'control\.window_points' is of type integer"),
     (["-p", "gait.step_lenght:=0.05"], 1,
      r"gait\.step_lenght: no such parameter \(this group has: .*gait\.step_length"),
+    (["-p", "realtime.priorty:=10"], 1,
+     r"realtime\.priorty: no such parameter \(this group has: realtime\.priority\)"),
+    (["-p", "control.max_joint_acceleration:=10.0"], 1,
+     r"control\.max_joint_acceleration: .*beyond control\.max_joint_acceleration 10\.0"),
     (["-p", "gait.hip_height:=0.3"], 1, r"gait\.hip_height: 0\.3 m: the stand pose is not "
                                         r"possible"),
     (["-p", "control.rate_hz:=5.0"], 1, r"control\.rate_hz = 5\.0 is outside its range"),
