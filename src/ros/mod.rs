@@ -9,6 +9,7 @@
 //! | [`clock`] | sim clock, tick grid, wall/sim ticker with timing statistics | sleeps |
 //! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
+//! | [`param_requests`] | the parameter services' answers from a decoded request and the table | none |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
 //! | [`walker_node`] | the pta_walker node: the walker as the runtime's controller | through the above |
@@ -35,6 +36,7 @@ pub mod error;
 pub mod logger;
 pub mod logging;
 pub mod node;
+pub mod param_requests;
 pub mod param_services;
 pub mod param_wire;
 pub mod qos;

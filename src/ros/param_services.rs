@@ -14,8 +14,8 @@ use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::{
     DescribeParametersRequest, DescribeParametersResponse, GetParameterTypesRequest,
     GetParameterTypesResponse, GetParametersRequest, GetParametersResponse, ListParametersRequest,
-    ListParametersResponse, ListParametersResult, SetParametersAtomicallyResponse,
-    SetParametersRequest, SetParametersResponse,
+    ListParametersResponse, SetParametersAtomicallyResponse, SetParametersRequest,
+    SetParametersResponse,
 };
 use ros2_client::{
     Message, MessageTypeName, Name, Node, Publisher, Server, ServiceMapping, ServiceTypeName,
@@ -24,6 +24,7 @@ use ros2_client::{
 use super::clock::NodeClock;
 use super::error::NodeError;
 use super::logger::RosLogger;
+use super::param_requests as requests;
 use super::param_wire as wire;
 use super::qos;
 use crate::bridge::param_table::ParamTable;
@@ -121,53 +122,19 @@ impl ParamServices {
     }
 
     fn on_get(&self, req: GetParametersRequest) -> GetParametersResponse {
-        let t = self.table();
-        GetParametersResponse {
-            values: req
-                .names
-                .iter()
-                .map(|n| t.get(n).map(wire::to_raw).unwrap_or_else(wire::empty_value))
-                .collect(),
-        }
+        requests::get(&self.table(), &req)
     }
 
     fn on_get_types(&self, req: GetParameterTypesRequest) -> GetParameterTypesResponse {
-        let t = self.table();
-        GetParameterTypesResponse {
-            values: req
-                .names
-                .iter()
-                .map(|n| t.get(n).map(wire::type_code).unwrap_or(wire::NOT_SET))
-                .collect(),
-        }
+        requests::get_types(&self.table(), &req)
     }
 
     fn on_list(&self, req: ListParametersRequest) -> ListParametersResponse {
-        let (names, prefixes) = self.table().list(&req.prefixes, req.depth);
-        ListParametersResponse {
-            result: ListParametersResult { names, prefixes },
-        }
+        requests::list(&self.table(), &req)
     }
 
-    /// Like rclcpp and rclpy: any undeclared name makes the answer empty.
     fn on_describe(&self, req: DescribeParametersRequest) -> DescribeParametersResponse {
-        let t = self.table();
-        let found: Option<Vec<raw::ParameterDescriptor>> = req
-            .names
-            .iter()
-            .map(|n| t.spec(n).map(wire::descriptor))
-            .collect();
-        DescribeParametersResponse {
-            values: found.unwrap_or_default(),
-        }
-    }
-
-    /// Decodes the request; a value that cannot be decoded is a refusal of that entry.
-    fn decode(req: &SetParametersRequest) -> Vec<(String, Result<Option<ParamValue>, String>)> {
-        req.parameter
-            .iter()
-            .map(|p| (p.name.clone(), wire::from_raw(&p.value)))
-            .collect()
+        requests::describe(&self.table(), &req)
     }
 
     fn accepted(&self, changed: Vec<(String, ParamValue)>) {
@@ -205,65 +172,23 @@ impl ParamServices {
     }
 
     fn on_set(&self, req: SetParametersRequest) -> SetParametersResponse {
-        let mut results = Vec::new();
-        let mut changed = Vec::new();
-        for (name, value) in Self::decode(&req) {
-            let r = match value {
-                Err(e) => Err(e),
-                Ok(v) => {
-                    let r = self.table().set_atomically(&[(name.clone(), v.clone())]);
-                    if let (Ok(()), Some(v)) = (&r, v) {
-                        changed.push((name.clone(), v));
-                    }
-                    r
-                }
-            };
-            if let Err(e) = &r {
-                self.refused(&name, e);
-            }
-            results.push(raw::SetParametersResult {
-                successful: r.is_ok(),
-                reason: r.err().unwrap_or_default(),
-            });
+        let out = requests::set(&mut self.table(), &req);
+        for (name, reason) in &out.refused {
+            self.refused(name, reason);
         }
-        self.accepted(changed);
-        SetParametersResponse { results }
+        self.accepted(out.changed);
+        out.response
     }
 
     fn on_set_atomically(&self, req: SetParametersRequest) -> SetParametersAtomicallyResponse {
-        let decoded = Self::decode(&req);
-        let mut changes = Vec::new();
-        let mut bad = None;
-        for (name, v) in decoded {
-            match v {
-                Ok(v) => changes.push((name, v)),
-                Err(e) => {
-                    bad = Some(format!("parameter '{name}': {e}"));
-                    break;
-                }
-            }
-        }
-        let r = match bad {
-            Some(e) => Err(e),
-            None => self.table().set_atomically(&changes),
-        };
-        match &r {
-            Ok(()) => self.accepted(
-                changes
-                    .into_iter()
-                    .filter_map(|(n, v)| v.map(|v| (n, v)))
-                    .collect(),
-            ),
-            Err(e) => self.logger.warn(&format!(
+        let out = requests::set_atomically(&mut self.table(), &req);
+        for (_, e) in &out.refused {
+            self.logger.warn(&format!(
                 "parameters not set (atomically, none applied): {e}"
-            )),
+            ));
         }
-        SetParametersAtomicallyResponse {
-            result: raw::SetParametersResult {
-                successful: r.is_ok(),
-                reason: r.err().unwrap_or_default(),
-            },
-        }
+        self.accepted(out.changed);
+        out.response
     }
 
     fn sent<E: std::fmt::Debug>(&self, service: &str, r: Result<(), E>) {
