@@ -9,6 +9,9 @@
 #                     .venv/.pta_msgs.stamp)
 #   4. cargo build    cargo build --release --workspace --all-targets
 #   5. cargo test     cargo test --release --workspace (every crate; reuses the build of stage 4)
+#   5b. fuzz          fuzz/run --all --seconds N: builds the libFuzzer targets of fuzz/ (their own
+#                     workspace, target/fuzz) and runs each for N s (PTA_FUZZ_SECONDS, default 4);
+#                     any crash or panic fails the stage
 #   6. pytest         the rclpy integration tests (tests/python) and the simulator (tests/sim)
 # Any failure stops the run with a non-zero exit. pytest must run at least one test, and a
 # skipped (or xfailed) test counts as a failure.
@@ -215,6 +218,10 @@ stage_cargo_test() {
   [[ $RUST_FAILED -eq 0 ]] || die "cargo test reported failures"
 }
 
+stage_fuzz() {
+  "$ROOT/fuzz/run" --all --seconds "${PTA_FUZZ_SECONDS:-4}"
+}
+
 PY_PASSED=0
 stage_pytest() {
   local paths=() p
@@ -255,6 +262,7 @@ stage venv         stage_venv
 stage msgs         stage_msgs
 stage "cargo build" stage_cargo_build
 stage "cargo test" stage_cargo_test
+stage fuzz         stage_fuzz
 stage pytest       stage_pytest
 CURRENT_STAGE="(done)"
 print_timings

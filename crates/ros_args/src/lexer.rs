@@ -54,7 +54,10 @@ pub(crate) fn lex_at(s: &str, pos: usize) -> (Lexeme, usize) {
         return (Lexeme::Eof, 0);
     };
     let next = b.get(pos + 1).copied();
-    let rest = &s[pos..];
+    // Every lexeme but `None` is ASCII, and `None` spans its whole character: `pos` is always
+    // on a character boundary (a `None` of one byte inside a multi-byte character made the
+    // next `&s[pos..]` panic: found by fuzz/run ros_args).
+    let rest = s.get(pos..).unwrap_or("");
     match c {
         b'/' => (Lexeme::ForwardSlash, 1),
         b'.' => (Lexeme::Dot, 1),
@@ -86,7 +89,7 @@ pub(crate) fn lex_at(s: &str, pos: usize) -> (Lexeme, usize) {
         b'r' if rest.starts_with("rostopic://") => (Lexeme::UrlTopic, 11),
         b'r' if rest.starts_with("rosservice://") => (Lexeme::UrlService, 13),
         c if c == b'_' || c.is_ascii_alphabetic() => (Lexeme::Token, token_len(b, pos)),
-        _ => (Lexeme::None, 1),
+        _ => (Lexeme::None, rest.chars().next().map_or(1, char::len_utf8)),
     }
 }
 
@@ -174,6 +177,22 @@ impl<'a> Lookahead<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// fuzz/run ros_args: a non-ASCII character where a lexeme starts was consumed one byte at
+    /// a time, and the next lexeme's slice panicked inside the character.
+    #[test]
+    fn a_non_ascii_character_is_one_invalid_lexeme() {
+        let s = "\u{4ce}__ns";
+        assert_eq!(lex_at(s, 0), (Lexeme::None, 2));
+        assert_eq!(lex_at(s, 2), (Lexeme::Ns, 4));
+        // the command line the fuzzer found: a deprecated-form remap rule, refused cleanly
+        let argv = ["prog", "--ros-args", "-r", "\u{4ce}\u{1}__ns:=/robothe~gth:=0.03"];
+        assert!(crate::parse_args(argv).is_err());
+        let argv = ["prog", "\u{4ce}\u{1}__ns:=/robot"];
+        let _ = crate::parse_args(argv);
+        assert!(crate::parse_remap_rule("\u{e9}t\u{e9}:=/x").is_err());
+    }
+
 
     fn lexemes(s: &str) -> Vec<(Lexeme, String)> {
         let mut la = Lookahead::new(s);
