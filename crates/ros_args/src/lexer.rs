@@ -186,13 +186,17 @@ mod tests {
         assert_eq!(lex_at(s, 0), (Lexeme::None, 2));
         assert_eq!(lex_at(s, 2), (Lexeme::Ns, 4));
         // the command line the fuzzer found: a deprecated-form remap rule, refused cleanly
-        let argv = ["prog", "--ros-args", "-r", "\u{4ce}\u{1}__ns:=/robothe~gth:=0.03"];
+        let argv = [
+            "prog",
+            "--ros-args",
+            "-r",
+            "\u{4ce}\u{1}__ns:=/robothe~gth:=0.03",
+        ];
         assert!(crate::parse_args(argv).is_err());
         let argv = ["prog", "\u{4ce}\u{1}__ns:=/robot"];
         let _ = crate::parse_args(argv);
         assert!(crate::parse_remap_rule("\u{e9}t\u{e9}:=/x").is_err());
     }
-
 
     fn lexemes(s: &str) -> Vec<(Lexeme, String)> {
         let mut la = Lookahead::new(s);
