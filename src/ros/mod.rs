@@ -10,6 +10,7 @@
 //! | [`logging`] | the `log` backend: dependencies' records to stderr and `/rosout`, rate-limited | a thread |
 //! | [`node`] | participant, node, topics, `/rosout`, `/clock`, executor thread | DDS |
 //! | [`name_watch`] | another node with this node's name in the graph (`ros_discovery_info`) | DDS |
+//! | [`param_requests`] | the parameter services' answers from a decoded request and the table | none |
 //! | [`param_services`] | the six parameter services and `/parameter_events` | DDS |
 //! | [`realtime`] | real-time mode: SCHED_FIFO for the loop and the DDS receive thread, locked memory | syscalls |
 //! | [`runtime`] | the fixed-rate loop around a pure [`crate::bridge::Controller`] | DDS |
@@ -38,6 +39,7 @@ pub mod logger;
 pub mod logging;
 pub mod name_watch;
 pub mod node;
+pub mod param_requests;
 pub mod param_services;
 pub mod param_wire;
 pub mod qos;
