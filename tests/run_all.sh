@@ -219,7 +219,15 @@ stage_cargo_test() {
 }
 
 stage_fuzz() {
-  "$ROOT/fuzz/run" --all --seconds "${PTA_FUZZ_SECONDS:-4}"
+  # A smoke run: the fuzzer's build (a second build of the whole tree, instrumented) costs more
+  # than its seconds of fuzzing, so it is built without debug info and at opt-level 1 here
+  # (PTA_FUZZ_FULL_BUILD=1: the benchmark's profile). The benchmark command is fuzz/run itself.
+  if [[ ${PTA_FUZZ_FULL_BUILD:-0} == 1 ]]; then
+    "$ROOT/fuzz/run" --all --seconds "${PTA_FUZZ_SECONDS:-4}"
+  else
+    CARGO_PROFILE_RELEASE_DEBUG=0 CARGO_PROFILE_RELEASE_OPT_LEVEL=1 \
+      "$ROOT/fuzz/run" --all --seconds "${PTA_FUZZ_SECONDS:-4}"
+  fi
 }
 
 PY_PASSED=0
