@@ -120,8 +120,10 @@ fn latest<T: Clone>(m: T, now: Time) -> pta_walker::bridge::Latest<T> {
         msg: Some(m.clone()),
         received_at: Some(now),
         batch: vec![m],
+        arrivals: vec![now],
         new: 1,
         total: 1,
+        superseded: 0,
     }
 }
 
