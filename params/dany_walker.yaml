@@ -68,3 +68,5 @@ pta_walker:
       walk_on_start: false          # true: walk with gait.step_length without cmd_vel
       steps: 0                      # with walk_on_start: stop after this many steps (0: never)
     record_path: ""                 # rosbag2 MCAP recording of all topics; empty: off
+    realtime:
+      priority: 0                   # SCHED_FIFO 1-99 for the control loop, memory locked; 0: off

@@ -644,7 +644,8 @@ def test_remap_namespace_and_node_name(ros, walker):
     assert "/x/cmd_vel" not in subs and subs["/teleop/cmd_vel"] == ["geometry_msgs/msg/Twist"]
     client = param_client(ros, "/x/y")
     names = call(ros, client.list_parameters(prefixes=["control"]), "list").result.names
-    assert sorted(names) == ["control.rate_hz", "control.window_points"]
+    assert sorted(names) == ["control.max_joint_acceleration", "control.rate_hz",
+                             "control.window_points"]
     out = p.wait_for_output(r"publishes /other", stream="stdout").string
     assert "node /x/y" in out and "/x/y/state" in out and "/teleop/cmd_vel" in out
     # log lines under the logger name x.y, diagnostics under the node's full name
