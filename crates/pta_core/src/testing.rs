@@ -11,8 +11,8 @@ pub(crate) fn bundled_params() -> Result<Params, String> {
         ros_args::parse_params_yaml(text, "params/dany_walker.yaml").map_err(|e| e.to_string())?;
     let mut p = Params::built_in();
     for (key, value) in file.for_node("/pta_walker") {
-        if key == "record_path" {
-            continue; // a node setting, not the walker's
+        if key == "record_path" || key.starts_with("realtime.") {
+            continue; // the node's settings, not the walker's
         }
         let v = match value {
             ros_args::ParamValue::Bool(b) => Value::Bool(b),
