@@ -11,10 +11,10 @@ use std::sync::{Arc, OnceLock};
 use super::logger::RosLogger;
 use super::node::{NodeSetup, RosNode};
 use super::runtime::{RunSummary, Runtime, RuntimeConfig, Shutdown};
+use crate::bridge::params::NODE_INT_PARAMS;
 use crate::bridge::walker_controller::{
     param_specs, params_from_set, validator, WalkerController, WalkerLog, GROUPS,
 };
-use crate::bridge::params::NODE_INT_PARAMS;
 use pta_core::RobotModel;
 use pta_core::{ConfigError, Params, DESCRIPTORS};
 use ros_args::{LogSeverity, ParamValue, RosArgs};
