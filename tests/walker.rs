@@ -455,6 +455,12 @@ fn descent_ends_where_the_legs_end() {
     assert_eq!(limited.len(), 1, "{events:?}");
     let (depth, asked) = limited[0];
     assert_eq!(asked, 0.15);
+    // The README's figure (where the legs end below a 0 cm landing at the defaults):
+    // `cargo test --release --test walker descent_ends -- --nocapture`.
+    eprintln!(
+        "the search for lower ground ends {:.1} mm down",
+        depth * 1e3
+    );
     // Deeper than the default search (the hip goes down with the foot), short of the asked one.
     assert!(depth > 0.03 && depth < 0.15, "depth {depth}");
     assert!(
