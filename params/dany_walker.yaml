@@ -32,6 +32,8 @@ pta_walker:
       lateral_step: 0.0             # [m], positive to the left
       swing_height: 0.02            # z_fm above the higher of lift-off and landing [m]
       tv_ratio: 0.5                 # Tv/Ts, T1 = Tm = Tv (paper 4.6: close to Ts/2)
+      approach_height: 0.0          # m: the swing ends with a slow vertical approach from here (0: off, the paper's swing)
+      approach_speed: 0.01          # m/s of that approach (touchdown speed whatever the servo sag)
       hip_velocity_x: 0.015         # v_xhs = v_xhe [m/s]
       hip_travel_ratio: 0.3         # share of Ls the hip travels in single support
       hip_acceleration_x: 0.0       # a0 [m/s^2]
@@ -50,6 +52,8 @@ pta_walker:
       late_descent_speed: 0.01      # m/s, searching for lower ground
       late_descent_max: 0.03        # m below the planned landing height
       settle_time: 0.03             # s to bring an early-landed foot to rest
+      landing_bias_gain: 0.0        # share of a touchdown's height error learned per landing (0: off)
+      landing_bias_max: 0.006       # m: larger touchdown height errors are terrain, not the robot
     # Measured-ZMP feedback onto the hip.
     feedback:
       enabled: true

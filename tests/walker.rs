@@ -31,15 +31,36 @@ fn flat(_: f64, _: f64) -> f64 {
 /// penetration (what a position servo pushing against the floor does); each sole's load is
 /// spread over its sensors so that the CoP is `cop_dx` ahead of the sole centre (as far as the
 /// sensor triangle allows).
+/// `sag`: the loaded legs give this much more than the node compensates (servos softer than
+/// `servo.stiffness`, heavier links), so in single support the robot stands `sag` lower than
+/// planned over its stance foot and the swing sole is `sag` lower than commanded relative to
+/// it: it meets ground level with the stance foot (flat ground only) when its command is `sag`
+/// above the stance foot's.
 struct Sim {
     ground: Ground,
     cop_dx: f64,
+    sag: f64,
 }
 
 impl Sim {
     fn feed(&self, w: &mut Walker, t: f64) {
         let s = w.status().clone();
-        let feet = s.targets.feet;
+        let mut feet = s.targets.feet;
+        if self.sag > 0.0 {
+            if let Support::Single(stance) = s.support {
+                // Relative to the stance foot, which stands on the ground whatever its command.
+                let f = feet[stance.index()].p;
+                let lift = f.z() - (self.ground)(f.x(), f.y());
+                for f in &mut feet {
+                    f.p.coords.z -= lift;
+                }
+                feet[stance.other().index()].p.coords.z -= self.sag;
+            } else {
+                for f in &mut feet {
+                    f.p.coords.z = f.p.coords.z.min((self.ground)(f.p.x(), f.p.y()));
+                }
+            }
+        }
         let on: [bool; 2] = std::array::from_fn(|i| {
             feet[i].p.z() <= (self.ground)(feet[i].p.x(), feet[i].p.y()) + 2e-4
         });
@@ -212,6 +233,7 @@ fn bad_pressure_messages_are_dropped_and_counted() {
     let sim = Sim {
         ground: flat,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     run(&mut w, Some(&sim), 0.0, 2.0);
     assert!(w.status().sensors_live);
@@ -256,6 +278,7 @@ fn stale_sensors_turn_open_loop_and_back() {
     let sim = Sim {
         ground: flat,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let ev = run(&mut w, Some(&sim), 0.0, 1.0);
     assert!(ev.iter().any(|(_, e)| *e == Event::SensorsLive(true)));
@@ -337,6 +360,7 @@ fn early_touchdown_ends_the_swing_on_higher_ground() {
     let sim = Sim {
         ground: raised_under_second_step,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let events = run(&mut w, Some(&sim), 0.0, 20.0);
     assert!(touchdowns(&events, Touchdown::Early) >= 1, "{events:?}");
@@ -374,6 +398,7 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
     let sim = Sim {
         ground: lowered_under_second_step,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert!(
@@ -413,6 +438,7 @@ fn descent_into_nothing_is_bounded() {
     let sim = Sim {
         ground: cliff,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert_eq!(touchdowns(&events, Touchdown::NoContact), 1, "{events:?}");
@@ -443,6 +469,7 @@ fn descent_ends_where_the_legs_end() {
     let sim = Sim {
         ground: cliff,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 40.0);
     let limited: Vec<_> = events
@@ -512,6 +539,7 @@ fn zmp_feedback_moves_the_hip_against_the_error_within_bounds() {
     let sim = Sim {
         ground: flat,
         cop_dx: 0.04,
+        sag: 0.0,
     };
     let mut min_offset: f64 = 0.0;
     let mut t = 0.0;
@@ -550,6 +578,7 @@ fn the_walker_is_deterministic() {
     let sim = Sim {
         ground: raised_under_second_step,
         cop_dx: 0.01,
+        sag: 0.0,
     };
     let mut a = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
     let mut b = Walker::new(model, p, 0.0).expect("walker");
@@ -696,6 +725,7 @@ fn a_bounce_after_an_early_touchdown_is_not_a_second_touchdown() {
     let sim = Sim {
         ground: raised_under_second_step,
         cop_dx: 0.0,
+        sag: 0.0,
     };
     let mut events = Vec::new();
     let mut bounce_at: Option<f64> = None;
@@ -761,4 +791,92 @@ fn a_bounce_after_an_early_touchdown_is_not_a_second_touchdown() {
         .count();
     assert_eq!(singles, 4, "{events:?}");
     assert_eq!(decided, singles, "one touchdown per swing: {events:?}");
+}
+
+/// Runs a walk of `steps` over flat ground with soles that run `sag` low; returns the swing
+/// foot's commanded downward speed at each detected touchdown (early, late or on time).
+fn touchdown_speeds(p: Params, model: Arc<RobotModel>, sag: f64, steps: u32) -> (Vec<f64>, Walker) {
+    let mut p = p;
+    walking(&mut p, steps);
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim {
+        ground: flat,
+        cop_dx: 0.0,
+        sag,
+    };
+    let mut speeds = Vec::new();
+    let mut t = 0.0;
+    let mut last_v = [0.0; 2];
+    while t < 4.0 * f64::from(steps) + 4.0 {
+        sim.feed(&mut w, t);
+        let s = w.tick(t).clone();
+        let v = [s.targets.feet[0].v.z(), s.targets.feet[1].v.z()];
+        let events = w.events().to_vec();
+        for e in &events {
+            if let Event::Touchdown { side, kind, .. } = e {
+                if matches!(kind, Touchdown::Early | Touchdown::Late | Touchdown::OnTime) {
+                    // The command of the tick before the detection: what the sole did when
+                    // it met the ground.
+                    speeds.push(-last_v[side.index()]);
+                }
+            }
+        }
+        last_v = v;
+        t += DT;
+    }
+    (speeds, w)
+}
+
+#[test]
+fn the_approach_bounds_the_touchdown_speed_of_a_sole_that_runs_low() {
+    // Soles 3 mm lower than commanded (inside gait.approach_height): with the approach every
+    // touchdown meets the ground at most at gait.approach_speed; with the paper's swing alone
+    // (approach_height 0) the descent is still fast there. Landing bias off, to see the
+    // approach alone.
+    let (model, mut p) = setup();
+    p.contact.landing_bias_gain = 0.0;
+    p.gait.approach_height = 0.004;
+    p.gait.approach_speed = 0.01;
+    let bound = p.gait.approach_speed;
+    let (with, _) = touchdown_speeds(p.clone(), model.clone(), 0.003, 6);
+    assert_eq!(with.len(), 6, "{with:?}");
+    assert!(
+        with.iter().all(|v| *v <= bound + 1e-9),
+        "{with:?} > {bound}"
+    );
+    p.gait.approach_height = 0.0;
+    let (without, _) = touchdown_speeds(p, model, 0.003, 6);
+    assert_eq!(without.len(), 6, "{without:?}");
+    assert!(
+        without.iter().all(|v| *v > 1.5 * bound),
+        "{without:?} without the approach"
+    );
+}
+
+#[test]
+fn the_landing_bias_learns_how_low_the_soles_run() {
+    // 3 mm of sag, learned from the touchdowns: each foot's bias grows to a fixed point and
+    // the landings slow down. The fixed point is below the sag by what the sole presses into
+    // the ground before the touchdown is detected (contact.touchdown_force against this
+    // simulation's 2000 N/m: about 1.1 mm, plus its 0.2 mm contact distance): the bias
+    // learns the commanded height at detection, not at first contact.
+    let (model, mut p) = setup();
+    p.gait.approach_height = 0.004;
+    p.contact.landing_bias_gain = 0.5;
+    p.contact.landing_bias_max = 0.006;
+    let (speeds, w) = touchdown_speeds(p.clone(), model.clone(), 0.003, 12);
+    assert_eq!(speeds.len(), 12, "{speeds:?}");
+    for side in Side::BOTH {
+        let b = w.landing_bias().bias(side);
+        assert!((0.0015..=0.003).contains(&b), "{side:?}: bias {b}");
+    }
+    assert!(
+        speeds[10..].iter().all(|v| *v < 0.5 * speeds[0]),
+        "{speeds:?}"
+    );
+    // An error beyond contact.landing_bias_max is terrain: nothing learned.
+    let (_, w) = touchdown_speeds(p.clone(), model, p.contact.landing_bias_max + 0.002, 4);
+    for side in Side::BOTH {
+        assert_eq!(w.landing_bias().bias(side), 0.0);
+    }
 }

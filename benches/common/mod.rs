@@ -39,6 +39,7 @@ pub fn steady_step(model: &RobotModel, p: &Params) -> (Phase, Phase) {
         kind: PhaseKind::Double,
         stance: Side::Left,
         step: 2,
+        landing_bias: 0.0,
     };
     let mut kin = Kinematics::for_dynamics(model);
     let report = optimise(

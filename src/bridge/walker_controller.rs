@@ -519,6 +519,11 @@ impl Controller for WalkerController {
             KeyValue::new("unreachable_setpoints", c.unreachable_setpoints),
             KeyValue::new("rate_limited_setpoints", c.rate_limited_setpoints),
             KeyValue::new("synchronous_searches", c.synchronous_searches),
+            KeyValue::new("landing_bias_left_m", f(w.landing_bias().bias(Side::Left))),
+            KeyValue::new(
+                "landing_bias_right_m",
+                f(w.landing_bias().bias(Side::Right)),
+            ),
         ];
         if let Some(r) = &self.last_rejection {
             values.push(KeyValue::new("last_rejection", r));

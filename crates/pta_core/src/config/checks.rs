@@ -64,6 +64,15 @@ impl Params {
                 ),
             ));
         }
+        if g.approach_height > 0.0 && g.approach_height >= 0.5 * g.swing_height {
+            return Err(ConfigError::new(
+                "gait.approach_height",
+                format!(
+                    "{} must be below half of gait.swing_height ({}): the approach is the end of the descent from the apex",
+                    g.approach_height, g.swing_height
+                ),
+            ));
+        }
         let window = f64::from(self.control.window_points) / self.control.rate_hz;
         if window > 2.0 {
             return Err(ConfigError::new(
@@ -110,6 +119,8 @@ impl Params {
                 lateral_step: 0.0,
                 swing_height: 0.03,
                 tv_ratio: 0.5,
+                approach_height: 0.0,
+                approach_speed: 0.01,
                 hip_velocity_x: 0.0,
                 hip_travel_ratio: 0.3,
                 hip_acceleration_x: 0.0,
@@ -128,6 +139,8 @@ impl Params {
                 late_descent_speed: 0.01,
                 late_descent_max: 0.03,
                 settle_time: 0.05,
+                landing_bias_gain: 0.0,
+                landing_bias_max: 0.006,
             },
             feedback: FeedbackParams {
                 enabled: true,

@@ -48,6 +48,11 @@ pub struct GaitParams {
     pub swing_height: f64,
     /// Tv / Ts, with T1 = Tm = Tv (paper section 4.6: close to 1/2).
     pub tv_ratio: f64,
+    /// Height above the landing where the swing's slow vertical approach begins [m]; 0: none.
+    pub approach_height: f64,
+    /// Downward speed of the approach [m/s] (raised where it would take more than half the
+    /// descent from the apex).
+    pub approach_speed: f64,
     /// v_xhs = v_xhe: hip velocity along the walking direction at the single-support boundaries [m/s].
     pub hip_velocity_x: f64,
     /// Share of the step length the hip travels during single support (the rest in double
@@ -81,6 +86,10 @@ pub struct ContactParams {
     pub late_descent_speed: f64,
     pub late_descent_max: f64,
     pub settle_time: f64,
+    /// Share of a touchdown's height error that the landing bias learns (0: off).
+    pub landing_bias_gain: f64,
+    /// Largest touchdown height error taken as the robot's (larger ones are terrain) [m].
+    pub landing_bias_max: f64,
 }
 
 /// Measured-ZMP feedback onto the hip.

@@ -19,7 +19,7 @@
 //!   ([`StepDesign`]) the ZMP optimiser makes.
 
 use super::hermite::Cubic;
-use super::pta::{self, HipX, HipY, HipZ, SingleSupportSpec, Swing};
+use super::pta::{self, Approach, HipX, HipY, HipZ, SingleSupportSpec, Swing};
 use super::trajectory::{load_on, Axis, Phase, PhaseKind, Traj3, LOAD_EVEN};
 use crate::config::GaitParams;
 use crate::frames::Motion;
@@ -98,6 +98,9 @@ pub struct StepStart {
     pub stance: Side,
     /// Index the coming single support will have.
     pub step: u32,
+    /// How much higher than the expected ground the landing is commanded [m]: what the walker
+    /// learned of how low this foot runs (0 for a plan on the model alone).
+    pub landing_bias: f64,
 }
 
 /// Where the swing foot lands for a step from `stance_pos` with the swing foot at `swing_pos`.
@@ -147,7 +150,8 @@ pub fn single_support_spec(
     let tv = gait.tv_ratio * ts;
     let stance_pos = start.feet[start.stance.index()].end().p;
     let swing_pos = start.feet[start.stance.other().index()].end().p;
-    let landing = footstep(start.stance, stance_pos, separation, cmd);
+    let mut landing = footstep(start.stance, stance_pos, separation, cmd);
+    landing.coords.z += start.landing_bias;
     let s = start.stance.sign();
     let v = boundary_speed(gait, cmd.length);
     let travel = gait.hip_travel_ratio * cmd.length;
@@ -188,6 +192,7 @@ pub fn single_support_spec(
             start: swing_pos,
             end: landing,
             z_fm: swing_pos.z().max(landing.z()) + gait.swing_height,
+            approach: Approach::fitted(gait.approach_height, gait.approach_speed, ts - tv),
         },
     }
 }

@@ -46,12 +46,75 @@ pub struct HipZ {
 
 /// Swing foot: from `start` to `end` (Eq. 18-20, zero velocity at both ends) through the apex
 /// height `z_fm` at Tm (Eq. 19, 21). The lateral coordinate, which the paper keeps fixed, moves
-/// like x when the step has a lateral component.
+/// like x when the step has a lateral component. With an [`Approach`] the last part of the
+/// descent is vertical and slow.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Swing {
     pub start: Point3<Odom>,
     pub end: Point3<Odom>,
     pub z_fm: f64,
+    pub approach: Approach,
+}
+
+/// The end of the swing's descent, which the paper leaves to Eq. 21's Hermite segment alone.
+/// That segment meets the ground quadratically (z - z_e ~ 3 h (1 - s)^2), so a sole that runs
+/// delta lower than planned (servo sag the node's compensation does not cancel) touches while
+/// the plan still descends at (2 / T) sqrt(3 h delta): the touchdown speed depends on an error
+/// the node cannot see. With an approach the descent reaches `height` above the landing with
+/// the horizontal motion finished and the downward speed `speed`, covers three quarters of
+/// `height` at that speed and the last quarter at constant deceleration to rest at the landing
+/// (still zero velocity at Ts, Eq. 18). A sole up to `height` lower than planned then touches
+/// at `speed` or slower, whatever the error. It takes 1.25 height / speed of the single
+/// support; x, y and the descent from the apex share the rest.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Approach {
+    /// Height above the landing where the approach begins [m]; 0: none (the paper's swing).
+    pub height: f64,
+    /// Downward speed over the approach [m/s].
+    pub speed: f64,
+}
+
+impl Approach {
+    /// No approach: Eq. 20-21 as printed.
+    pub const NONE: Approach = Approach {
+        height: 0.0,
+        speed: 1.0,
+    };
+
+    /// Share of the approach's height covered at constant deceleration.
+    const BRAKING_SHARE: f64 = 0.25;
+
+    /// `height` at `speed`, but in at most half of the apex-to-landing time `descent`: the
+    /// speed is raised where the approach would take longer (short single supports).
+    pub fn fitted(height: f64, speed: f64, descent: f64) -> Approach {
+        if height <= 0.0 || speed <= 0.0 || descent <= 0.0 {
+            return Approach::NONE;
+        }
+        let slowest = (1.0 + Self::BRAKING_SHARE) * height / (0.5 * descent);
+        Approach {
+            height,
+            speed: speed.max(slowest),
+        }
+    }
+
+    /// Seconds the approach takes (0 without one).
+    pub fn duration(&self) -> f64 {
+        if self.height <= 0.0 {
+            0.0
+        } else {
+            (1.0 + Self::BRAKING_SHARE) * self.height / self.speed
+        }
+    }
+
+    /// The approach's z pieces after (z_e + height, -speed), ending at rest at `z_e`.
+    fn pieces(&self, z_e: f64) -> [Cubic; 2] {
+        let (h, v) = (self.height, self.speed);
+        let brake = Self::BRAKING_SHARE * h;
+        [
+            Cubic::hermite(z_e + h, -v, z_e + brake, -v, (h - brake) / v),
+            Cubic::hermite(z_e + brake, -v, z_e, 0.0, 2.0 * brake / v),
+        ]
+    }
 }
 
 /// Everything that fixes one single-support phase.
@@ -95,20 +158,31 @@ pub fn hip_z(c: &HipZ, ts: f64) -> Axis {
     Axis::new(Cubic::hermite(c.z_hs, c.v_zhs, c.z_he, c.v_zhe, ts))
 }
 
-/// Eq. 18-21: x (and y) by Eq. 20, z by Eq. 21 in two segments through the apex at Tm.
+/// Eq. 18-21: x (and y) by Eq. 20, z by Eq. 21 in two segments through the apex at Tm; with an
+/// approach, x and y reach the landing when it begins and hold, and Eq. 21's second segment
+/// ends at the approach's start with its speed.
 pub fn swing(c: &Swing, ts: f64, tm: f64) -> Traj3 {
     let (s, e) = (c.start, c.end);
-    Traj3::new(
-        Axis::new(Cubic::hermite(s.x(), 0.0, e.x(), 0.0, ts)),
-        Axis::new(Cubic::hermite(s.y(), 0.0, e.y(), 0.0, ts)),
-        Axis::new(Cubic::hermite(s.z(), 0.0, c.z_fm, 0.0, tm)).then(Cubic::hermite(
-            c.z_fm,
-            0.0,
-            e.z(),
-            0.0,
-            ts - tm,
-        )),
-    )
+    let ta = c.approach.duration();
+    let horizontal = |p: f64, q: f64| {
+        let axis = Axis::new(Cubic::hermite(p, 0.0, q, 0.0, ts - ta));
+        if ta > 0.0 {
+            axis.then(Cubic::constant(q, ta))
+        } else {
+            axis
+        }
+    };
+    let up = Axis::new(Cubic::hermite(s.z(), 0.0, c.z_fm, 0.0, tm));
+    let z = if ta > 0.0 {
+        let (h, v) = (c.approach.height, c.approach.speed);
+        let [cruise, brake] = c.approach.pieces(e.z());
+        up.then(Cubic::hermite(c.z_fm, 0.0, e.z() + h, -v, ts - tm - ta))
+            .then(cruise)
+            .then(brake)
+    } else {
+        up.then(Cubic::hermite(c.z_fm, 0.0, e.z(), 0.0, ts - tm))
+    };
+    Traj3::new(horizontal(s.x(), e.x()), horizontal(s.y(), e.y()), z)
 }
 
 /// The hip and swing-foot trajectories of one single-support phase.
@@ -155,6 +229,7 @@ mod tests {
                 start: Point3::new(-0.1, -0.112, 0.0),
                 end: Point3::new(0.1, -0.1, 0.01),
                 z_fm: 0.04,
+                approach: Approach::NONE,
             },
         }
     }
@@ -250,5 +325,84 @@ mod tests {
                 + (2.0 * (z_hs - z_he) + (v_zhs + v_zhe) * ts) / ts.powi(3) * t.powi(3);
             assert!((z.eval(t).p - eq15).abs() < 1e-12);
         }
+    }
+
+    fn with_approach() -> (SingleSupportSpec, Approach) {
+        let mut s = spec();
+        let approach = Approach::fitted(0.004, 0.01, s.ts - s.tm);
+        s.swing.approach = approach;
+        (s, approach)
+    }
+
+    #[test]
+    fn approach_keeps_eq18_boundary_conditions_and_is_c1() {
+        let (s, a) = with_approach();
+        let f = swing(&s.swing, s.ts, s.tm);
+        let (start, end) = (f.eval(0.0), f.end());
+        assert!((start.p - s.swing.start).coords.norm() < EPS);
+        assert!((end.p - s.swing.end).coords.norm() < EPS);
+        assert!(start.v.coords.norm() < EPS && end.v.coords.norm() < EPS);
+        let apex = f.eval(s.tm);
+        assert!((apex.p.z() - s.swing.z_fm).abs() < EPS && apex.v.z().abs() < EPS);
+        for axis in &f.axes {
+            assert!((axis.duration() - s.ts).abs() < 1e-12);
+            let mut prev: Option<(f64, &Cubic)> = None;
+            for (t0, c) in axis.pieces() {
+                if let Some((p0, pc)) = prev {
+                    let (e, b) = (pc.end(), c.eval(0.0));
+                    assert!((p0 + pc.duration() - t0).abs() < 1e-12);
+                    assert!((e.p - b.p).abs() < 1e-12 && (e.v - b.v).abs() < 1e-12);
+                }
+                prev = Some((t0, c));
+            }
+        }
+        // The horizontal motion is over when the approach begins.
+        let ta = a.duration();
+        let begin = f.eval(s.ts - ta);
+        assert!((begin.p.x() - s.swing.end.x()).abs() < EPS);
+        assert!((begin.p.y() - s.swing.end.y()).abs() < EPS);
+        assert!((begin.p.z() - (s.swing.end.z() + a.height)).abs() < EPS);
+        assert!((begin.v.z() + a.speed).abs() < EPS);
+        for i in 0..=50 {
+            let m = f.eval(s.ts - ta + ta * i as f64 / 50.0);
+            assert!(m.v.x().abs() < EPS && m.v.y().abs() < EPS);
+        }
+    }
+
+    #[test]
+    fn approach_bounds_the_speed_at_any_height_error_within_it() {
+        // A sole delta lower than planned touches where the plan is delta above the landing:
+        // with the approach its descent speed there is at most the approach speed for every
+        // delta up to the approach height; without it, (2 / T) sqrt(3 h delta).
+        let (s, a) = with_approach();
+        let with = swing(&s.swing, s.ts, s.tm);
+        let mut plain = s;
+        plain.swing.approach = Approach::NONE;
+        let without = swing(&plain.swing, s.ts, s.tm);
+        let speed_at = |f: &Traj3, delta: f64| {
+            let n = 200_000;
+            (0..=n)
+                .map(|i| f.eval(s.tm + (s.ts - s.tm) * i as f64 / n as f64))
+                .find(|m| m.p.z() <= s.swing.end.z() + delta)
+                .map(|m| -m.v.z())
+                .unwrap_or(0.0)
+        };
+        for k in 1..=40 {
+            let delta = a.height * k as f64 / 40.0;
+            let v = speed_at(&with, delta);
+            assert!(v <= a.speed + 1e-9, "delta {delta}: {v} m/s");
+        }
+        // Without it the same 4 mm error meets the ground at several times the speed.
+        assert!(speed_at(&without, a.height) > 3.0 * a.speed);
+    }
+
+    #[test]
+    fn approach_is_sped_up_to_fit_half_the_descent() {
+        let a = Approach::fitted(0.004, 0.01, 1.0);
+        assert!((a.duration() - 0.5).abs() < 1e-12 && (a.speed - 0.01).abs() < 1e-15);
+        let short = Approach::fitted(0.004, 0.01, 0.5);
+        assert!((short.duration() - 0.25).abs() < 1e-12 && (short.speed - 0.02).abs() < 1e-12);
+        assert_eq!(Approach::fitted(0.0, 0.01, 1.0), Approach::NONE);
+        assert_eq!(Approach::NONE.duration(), 0.0);
     }
 }

@@ -5,10 +5,11 @@
 use super::hermite::{Cubic, Sample};
 use crate::frames::{Motion, Odom, Point3, Support, Vector};
 
-/// Most pieces one axis of one phase needs: the swing foot's z has two (Eq. 21), a late
-/// touchdown adds a three-piece search descent, a touchdown during it cuts the axis there, and
-/// a search that finds no ground adds the two-piece way back to the lift-off spot.
-pub const MAX_PIECES: usize = 8;
+/// Most pieces one axis of one phase needs: the swing foot's z has two (Eq. 21) and two more
+/// with an approach, a late touchdown adds a three-piece search descent, a touchdown during it
+/// cuts the axis there, and a search that finds no ground adds the two-piece way back to the
+/// lift-off spot.
+pub const MAX_PIECES: usize = 10;
 
 /// One coordinate over one phase: consecutive cubic pieces, C1 where they join when built by
 /// this crate's constructors (the tests check it).

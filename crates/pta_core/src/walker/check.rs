@@ -169,6 +169,7 @@ fn check_walk(
         kind: PhaseKind::Start,
         stance: g.first_support,
         step: 1,
+        landing_bias: 0.0,
     };
     let mut t0 = 0.0;
     let mut sample =
@@ -215,6 +216,7 @@ fn check_walk(
             kind: PhaseKind::Double,
             stance: start.stance.other(),
             step: start.step + 1,
+            landing_bias: 0.0,
         };
     }
     let stop = planner::plan_stop(g, &start.hip, start.feet, start.step, start.stance.other());

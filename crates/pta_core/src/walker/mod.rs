@@ -28,6 +28,7 @@ pub(crate) mod contact;
 pub(crate) mod context;
 pub(crate) mod events;
 pub(crate) mod feedback;
+pub(crate) mod landing_bias;
 pub(crate) mod mode;
 pub(crate) mod optimize;
 pub(crate) mod output;
@@ -42,6 +43,7 @@ pub(crate) mod timeline;
 pub use check::check_params;
 pub use contact::{Contact, PressureReject};
 pub use events::{Counters, Event, Touchdown};
+pub use landing_bias::LandingBias;
 pub use status::{Setpoint, Status};
 
 use crate::config::{ConfigError, Params};
@@ -258,6 +260,11 @@ impl Walker {
         self.setpoints.last_fault()
     }
     /// The free choices of the most recently planned step and how they scored.
+    /// What the walker learned of how low each foot lands (see [`LandingBias`]).
+    pub fn landing_bias(&self) -> &LandingBias {
+        self.plan.landing_bias()
+    }
+
     pub fn last_step_report(&self) -> Option<&StepReport> {
         self.plan.last_report()
     }

@@ -1,6 +1,7 @@
 //! The plan ahead of the current phase: the timeline of scheduled phases and the design
 //! searches of steps planned or to plan (the state; `planning` does the planning).
 
+use super::landing_bias::LandingBias;
 use super::optimize::{DesignSearch, StepReport};
 use super::timeline::{Scheduled, Timeline};
 
@@ -17,6 +18,8 @@ pub struct Planner {
     pub(super) last_report: Option<StepReport>,
     /// Lateral distance between the feet at the start pose [m].
     separation: f64,
+    /// How much higher than the expected ground each foot's landing is commanded.
+    pub(super) landing_bias: LandingBias,
 }
 
 impl Planner {
@@ -27,6 +30,7 @@ impl Planner {
             replan: None,
             last_report: None,
             separation,
+            landing_bias: LandingBias::default(),
         }
     }
 
@@ -40,5 +44,9 @@ impl Planner {
 
     pub fn separation(&self) -> f64 {
         self.separation
+    }
+
+    pub fn landing_bias(&self) -> &LandingBias {
+        &self.landing_bias
     }
 }

@@ -102,6 +102,11 @@ fn schedule_step(
     let cmd = st.request.cmd();
     let separation = st.plan.separation();
     let (ds, ss) = planner::plan_step(&ctx.params.gait, start, cmd, separation, &report.design);
+    let swing = start.stance.other();
+    let landing = ss.feet[swing.index()].end().p.z();
+    st.plan
+        .landing_bias
+        .expect(swing, landing - start.landing_bias);
     st.plan.timeline.push(Scheduled::new(t0, ds));
     st.plan.timeline.push(Scheduled::new(t0 + ds.duration, ss));
     st.request.step_planned();
@@ -115,6 +120,7 @@ fn schedule_step(
         kind: PhaseKind::Double,
         stance: start.stance.other(),
         step: start.step + 1,
+        landing_bias: st.plan.landing_bias.bias(start.stance),
     };
     st.plan.search = Some(DesignSearch::new(
         ctx.model,
@@ -162,6 +168,7 @@ pub fn plan_after_single(
             kind: PhaseKind::Double,
             stance: stance.other(),
             step: last.phase.step + 1,
+            landing_bias: st.plan.landing_bias.bias(stance),
         };
         let search = st.plan.search.take();
         push_step(ctx, st, &start, end_t, search);

@@ -173,7 +173,7 @@ impl LateDescent {
                 } else {
                     Touchdown::Late
                 };
-                return Descent::Ended(swing::touchdown_now(st, swing, kind, local));
+                return Descent::Ended(swing::touchdown_now(ctx, st, swing, kind, local));
             }
             return Descent::Descending(self);
         }
@@ -181,7 +181,13 @@ impl LateDescent {
             return Descent::Descending(self);
         }
         if swing::touching(ctx, swing) {
-            return Descent::Ended(swing::touchdown_at_end(st, swing, Touchdown::Late, local));
+            return Descent::Ended(swing::touchdown_at_end(
+                ctx,
+                st,
+                swing,
+                Touchdown::Late,
+                local,
+            ));
         }
         Descent::Ended(swing::no_ground(ctx, st, swing, local))
     }

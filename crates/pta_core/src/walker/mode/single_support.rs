@@ -67,7 +67,13 @@ impl SingleSupport {
         let c = &ctx.params.contact;
         if sole.loaded && local < cur.phase.duration {
             if sole.early {
-                return Swing::Ended(swing::touchdown_now(st, swing, Touchdown::Early, local));
+                return Swing::Ended(swing::touchdown_now(
+                    ctx,
+                    st,
+                    swing,
+                    Touchdown::Early,
+                    local,
+                ));
             }
             return Swing::Swinging(self);
         }
@@ -75,7 +81,13 @@ impl SingleSupport {
             return Swing::Swinging(self);
         }
         if swing::touching(ctx, swing) {
-            return Swing::Ended(swing::touchdown_at_end(st, swing, Touchdown::OnTime, local));
+            return Swing::Ended(swing::touchdown_at_end(
+                ctx,
+                st,
+                swing,
+                Touchdown::OnTime,
+                local,
+            ));
         }
         if c.late_descent_max > 0.0 {
             let descent = LateDescent::begin(swing, self.nominal, self.swing_released, ctx, st);

@@ -49,6 +49,7 @@ impl Standing {
             kind: PhaseKind::Start,
             stance,
             step: cur.phase.step + 1,
+            landing_bias: st.plan.landing_bias().bias(stance.other()),
         };
         // A search the planner made for the step after a first step planned in this stand (it
         // has not ended yet) starts from a double support, never from this start: not fresh.

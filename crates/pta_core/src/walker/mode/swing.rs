@@ -61,9 +61,25 @@ pub(super) fn timed_touchdown(
     }
 }
 
+/// The landing bias learns from where the swing foot's command was when it touched.
+fn learn_landing(ctx: &TickContext, st: &mut TickState, swing: Side, local: f64) {
+    let z = st.plan.timeline.current().phase.feet[swing.index()]
+        .eval(local)
+        .p
+        .z();
+    st.plan.landing_bias.learn(&ctx.params.contact, swing, z);
+}
+
 /// The swing foot touched down before the end of its phase (`Early` or `Late`): the single
 /// support ends there, and what was planned after it goes.
-pub(super) fn touchdown_now(st: &mut TickState, swing: Side, kind: Touchdown, local: f64) -> Ended {
+pub(super) fn touchdown_now(
+    ctx: &TickContext,
+    st: &mut TickState,
+    swing: Side,
+    kind: Touchdown,
+    local: f64,
+) -> Ended {
+    learn_landing(ctx, st, swing, local);
     if kind == Touchdown::Early {
         st.counters.early_touchdowns += 1;
     } else {
@@ -85,11 +101,13 @@ pub(super) fn touchdown_now(st: &mut TickState, swing: Side, kind: Touchdown, lo
 /// The swing foot touches at the end of its phase (`OnTime` or `Late`): the phase ends as
 /// planned.
 pub(super) fn touchdown_at_end(
+    ctx: &TickContext,
     st: &mut TickState,
     swing: Side,
     kind: Touchdown,
     local: f64,
 ) -> Ended {
+    learn_landing(ctx, st, swing, local);
     st.events.push(Event::Touchdown {
         side: swing,
         kind,
@@ -110,6 +128,7 @@ pub(super) fn touchdown_at_end(
 /// the robot stops there, until a new command.
 pub(super) fn no_ground(ctx: &TickContext, st: &mut TickState, swing: Side, local: f64) -> Ended {
     st.counters.landings_without_contact += 1;
+    st.plan.landing_bias.forget(swing);
     st.events.push(Event::Touchdown {
         side: swing,
         kind: Touchdown::NoContact,
