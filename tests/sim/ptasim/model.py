@@ -21,6 +21,7 @@ REPO_ROOT = Path(__file__).resolve().parents[3]
 DEFAULT_URDF = REPO_ROOT / "urdf" / "dany_walker.urdf"
 
 FLOOR_NAME = "floor"
+IMU_SITE = "imu"
 GROUND_GROUP = 2        # floor + terrain render in group 2, robot visuals in 1, robot collision in 0
 HIDDEN_GROUP = 3        # the ground's collision geoms (not rendered by default)
 
@@ -126,7 +127,8 @@ def _add_world(spec: mujoco.MjSpec, terrain: list[dict], margin: float = 0.0):
             raise ModelError(f"terrain box {i}: size {box['size']} is not larger than twice the "
                              f"contact margin ({margin} m)")
         ground(box.get("name") or f"terrain_{i}", mujoco.mjtGeom.mjGEOM_BOX, half, list(box["pos"]),
-               [0, 0, box.get("yaw_rad", 0.0)], "terrain", lambda sz: [v - margin for v in sz])
+               [0, box.get("pitch_rad", 0.0), box.get("yaw_rad", 0.0)], "terrain",
+               lambda sz: [v - margin for v in sz])
     wb.add_light(name="sun", pos=[0, -1, 3], dir=[0, 0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
                  diffuse=[0.7, 0.7, 0.7], specular=[0.1, 0.1, 0.1], castshadow=True)
     wb.add_light(name="fill", pos=[1, 1, 2], dir=[-0.3, -0.3, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
@@ -160,10 +162,17 @@ def _bracket_exclusions(spec: mujoco.MjSpec, root: str) -> list[tuple[str, str]]
 
 
 def build(terrain: list[dict] | None = None, overrides: dict | None = None,
-          urdf_path: str | Path = DEFAULT_URDF, fixed_base_height: float | None = None) -> SimModel:
-    """Compile the model. `terrain`: boxes {pos, size (full, m), name?, yaw_rad?} in the world
-    frame. `overrides`: {group: {key: value}} over settings.defaults(). `fixed_base_height`:
-    weld the root link to the world at that height instead of a free joint (servo tests)."""
+          urdf_path: str | Path = DEFAULT_URDF, fixed_base_height: float | None = None,
+          model_error: dict | None = None) -> SimModel:
+    """Compile the model. `terrain`: boxes {pos, size (full, m), name?, yaw_rad?, pitch_rad?}
+    in the world frame (euler [0, pitch, yaw], MuJoCo's intrinsic xyz). `overrides`:
+    {group: {key: value}} over settings.defaults(). `fixed_base_height`: weld the root link to
+    the world at that height instead of a free joint (servo tests). `model_error`: the drawn
+    model error (randomize.expand_model_error): link_mass_scale {link: s} scales a link's mass
+    and inertia, link_com_offset_m {link: [dx, dy, dz]} moves its CoM (link frame), servo_kp /
+    servo_kv {joint: gain} replace the servo gains of those joints. Only this simulated robot
+    changes; the URDF file does not."""
+    model_error = model_error or {}
     urdf_path = Path(urdf_path)
     info = urdf_info.load(urdf_path)
     cfg = settings.defaults()
@@ -207,6 +216,30 @@ def build(terrain: list[dict] | None = None, overrides: dict | None = None,
             else:
                 g.name = f"{b.name}_visual{nv}"
                 nv += 1
+
+    # Model error of the simulated robot (the URDF and the node's model are unchanged).
+    for ln, sc in model_error.get("link_mass_scale", {}).items():
+        b = spec.body(ln)
+        if b is None:
+            raise ModelError(f"model_error.link_mass_scale: '{ln}' is not a link")
+        b.mass = b.mass * sc
+        b.inertia = [v * sc for v in b.inertia]
+        if np.all(np.isfinite(b.fullinertia)):
+            b.fullinertia = [v * sc for v in b.fullinertia]
+    for ln, off in model_error.get("link_com_offset_m", {}).items():
+        b = spec.body(ln)
+        if b is None:
+            raise ModelError(f"model_error.link_com_offset_m: '{ln}' is not a link")
+        b.ipos = [p + o for p, o in zip(b.ipos, off)]
+
+    # An IMU site at the pelvis (the root link's origin and axes) and MuJoCo's own sensors on it.
+    base.add_site(name=IMU_SITE, pos=[0, 0, 0], size=[0.003, 0, 0], group=3)
+    spec.add_sensor(name="imu_gyro", type=mujoco.mjtSensor.mjSENS_GYRO,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname=IMU_SITE)
+    spec.add_sensor(name="imu_accel", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname=IMU_SITE)
+    spec.add_sensor(name="imu_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT,
+                    objtype=mujoco.mjtObj.mjOBJ_SITE, objname=IMU_SITE)
 
     # Sites at every frame the simulator measures at.
     frame_names = []
@@ -252,7 +285,9 @@ def build(terrain: list[dict] | None = None, overrides: dict | None = None,
             raise ModelError(f"{urdf_path}: joint '{j.name}' has no effort limit and "
                              "servo.force_limit is not set")
         act = spec.add_actuator(name=j.name, target=j.name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
-        act.set_to_position(kp=float(s["kp"]), kv=float(s["kv"]))
+        kp = model_error.get("servo_kp", {}).get(j.name, s["kp"])
+        kv = model_error.get("servo_kv", {}).get(j.name, s["kv"])
+        act.set_to_position(kp=float(kp), kv=float(kv))
         act.ctrllimited = mujoco.mjtLimited.mjLIMITED_FALSE
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
         act.forcerange = [-float(limit), float(limit)]

@@ -20,6 +20,38 @@ Definitions (also written into the report under "definitions"):
   double support. Margin: signed distance to its edge, positive inside.
 - Tracking error: measured joint position minus the follower's reference, every physics step
   until the run ended (or until the fall).
+- Ground truth ("truth"; the simulator's own state, never the node's view or the sensors; judge
+  success on these only):
+  - steps: true steps. A counted touchdown is a step when the sole then carries load
+    (loaded, as above) for truth.step_hold_s without a break, and it then rests at least
+    truth.step_min_travel_m (xy, sole frame origin) from where that foot last rested (its start
+    position, or its previous step). A sole that unloads within the hold time bounced: if it
+    loads again without a new touchdown (in the air < min_air_s) the hold starts over on the
+    same touchdown (its "bounces" count goes up); if a new touchdown follows, the first is
+    rejected as a bounce. A re-landing on the old place is rejected as "not a step". Each step
+    gives its supported_fraction (below) at the moment it was confirmed. (steps_completed above
+    counts touchdowns, bounces included.)
+  - cop margin of a loaded sole (per sensor sample, sole frame): the supported region is the
+    convex hull of that sole's contact points that carry at least truth.cop_force_fraction of
+    its normal force (the part of the sole that the ground actually holds up: on a block edge
+    only the part on the block); margin = distance from the sole's true contact CoP (normal-
+    force-weighted mean of its contact points) to that hull's boundary. It is >= 0 by
+    construction (a CoP is inside the hull of the points it averages) and reaches 0 when the
+    sole pivots about an edge of what supports it (or when fewer than 3 points carry load: a
+    point or a line of support); edge_loaded_fraction = share of the loaded samples with margin
+    < truth.edge_margin_m. rect_margin: the same CoP against the sole rectangle (may be < 0 by
+    the contact skin). supported_fraction: hull area / sole rectangle area. Single support:
+    exactly one foot loaded (that foot's samples).
+  - peak_tilt_rad: largest angle between base_link's z axis and the vertical, until the run
+    ended or the fall; yaw_drift_rad: base_link's heading at the end minus at the start
+    (max_abs_yaw_rad: the largest deviation); lateral_drift_m / forward_progress_m:
+    base_link's displacement from start to end in the start heading frame.
+  - ending: "fell" (fall, as above); "crossed": no fall and at least steps_required true steps
+    (the command's steps; run.stop_after_steps if smaller); "stalled": not crossed and no true
+    step for run.stall_s while the walk was not finished (the run stops then), or the run's
+    duration ran out while walking; "stopped_short": not crossed and the walk finished (the
+    node stood after walking; open loop: the plan ended); "node_failed": the lockstep driver's
+    run did not complete (the node failed).
 """
 
 from __future__ import annotations
@@ -62,6 +94,33 @@ class Recorder:
         self._apex = {s: None for s in self.sides}      # highest sole z since the foot unloaded
         self._open: list[dict] = []                     # events still collecting their peak
         self.first_nonfoot_contact_t = None
+        # ground truth (TRUTH in the docstring)
+        tr = sim.cfg["truth"]
+        self.hold, self.min_travel = tr["step_hold_s"], tr["step_min_travel_m"]
+        self.cop_frac, self.edge_m = tr["cop_force_fraction"], tr["edge_margin_m"]
+        self.settle = sim.scenario.settle_s
+        self.yaw = []
+        self.liftoffs: list[dict] = []                  # after settling
+        self.last_liftoff = {s: None for s in self.sides}
+        self.steps: list[dict] = []                     # true steps
+        self.rejected: list[dict] = []                  # touchdowns that were not steps
+        self._pending = {s: None for s in self.sides}
+        d0 = sim.d
+        self._rest = {s: d0.site_xpos[sim.sm.feet[s].sole_site][:2].tolist() for s in self.sides}
+        self.last_progress_t = self.settle
+        self.sole_margin = {s: [] for s in self.sides}  # per sensor sample: (t, support margin,
+        self.sole_rect_margin = {s: [] for s in self.sides}   # rectangle margin, area share)
+        self.sole_area = {s: [] for s in self.sides}
+        self.sole_loaded_t = {s: [] for s in self.sides}
+        self.sole_single = {s: [] for s in self.sides}
+        self._rect = {}
+        for s in self.sides:
+            f = sim.sm.feet[s]
+            cx, cy = f.box_center_in_sole[:2].tolist()
+            hx, hy = f.box_half[:2].tolist()
+            self._rect[s] = geometry.convex_hull([(cx + a * hx, cy + b * hy) for a in (-1, 1) for b in (-1, 1)])
+        self._rect_area = {s: 4 * sim.sm.feet[s].box_half[0] * sim.sm.feet[s].box_half[1]
+                           for s in self.sides}
 
     def touchdown_count(self) -> int:
         return len(self.events)
@@ -79,6 +138,8 @@ class Recorder:
         self.sat.append(sat)
         self.nonfoot.append(nonfoot)
         self.com.append(d.subtree_com[sim.sm.base_body].copy())
+        xm = d.xmat[sim.sm.base_body]
+        self.yaw.append(math.atan2(xm[3], xm[0]))
         if nonfoot and self.first_nonfoot_contact_t is None:
             self.first_nonfoot_contact_t = t0
         for s in self.sides:
@@ -114,9 +175,27 @@ class Recorder:
                           "apex_z": self._apex[s], "t_unloaded": off}
                     self.events.append(ev)
                     self._open.append(ev)
+                    old = self._pending[s]
+                    if old is not None:
+                        self._reject(old, "bounce: unloaded again before holding "
+                                          f"{self.hold} s, then a new touchdown")
+                    self._pending[s] = {"ev": ev, "hold_from": t0, "bounces": 0}
             if not ld and self._prev_loaded[s]:
                 self._off_since[s] = t0
                 self._apex[s] = float(p[2])
+                if t0 >= self.settle:
+                    self.liftoffs.append({"t": t0, "foot": s})
+                    self.last_liftoff[s] = t0
+                pend = self._pending[s]
+                if pend is not None:
+                    pend["hold_from"] = None
+                    pend["bounces"] += 1
+            pend = self._pending[s]
+            if pend is not None and ld and not sim.fell:
+                if pend["hold_from"] is None:
+                    pend["hold_from"] = t0
+                elif t0 - pend["hold_from"] >= self.hold - 1e-9:
+                    self._confirm(s, pend, p, t0, c)
             self._prev_loaded[s] = ld
             self._prev_touch[s] = c.touching
             self._prev_p[s] = p
@@ -129,6 +208,49 @@ class Recorder:
             ev["peak_n"] = run["peak"]
         self._open = still
 
+    def _reject(self, pend, why):
+        ev = pend["ev"]
+        self.rejected.append({"foot": ev["foot"], "t_contact_s": ev["t_contact"],
+                              "t_loaded_s": ev["t_loaded"], "sole_xy_m": ev["sole_xy"],
+                              "reason": why})
+        self._pending[ev["foot"]] = None
+
+    def _confirm(self, s, pend, p, t0, c):
+        ev = pend["ev"]
+        xy = [float(p[0]), float(p[1])]
+        travel = math.hypot(xy[0] - self._rest[s][0], xy[1] - self._rest[s][1])
+        if travel < self.min_travel - 1e-12:
+            self._reject(pend, f"landed {travel * 1000:.1f} mm from where the foot rested "
+                               f"(< {self.min_travel * 1000:.0f} mm): not a step")
+            return
+        _, _, area = self.support_region(s, c)
+        self.steps.append({"foot": s, "t_contact_s": ev["t_contact"], "t_loaded_s": ev["t_loaded"],
+                           "t_confirmed_s": t0, "sole_xy_m": xy, "sole_z_m": float(p[2]),
+                           "travel_m": travel, "bounces": pend["bounces"],
+                           "vz_mps": ev["vz"], "supported_fraction": area,
+                           "touchdown_index": self.events.index(ev)})
+        self._rest[s] = xy
+        self._pending[s] = None
+        self.last_progress_t = t0
+
+    def support_region(self, s, c):
+        """(CoP margin to the supported region, to the sole rectangle, supported area share)
+        of one sole's contact `c` (sensors.FootContact), sole frame; see TRUTH."""
+        pts = c.points
+        if not pts or not c.normal_force > 0:
+            return math.nan, math.nan, 0.0
+        thr = self.cop_frac * c.normal_force
+        carrying = [(u, v) for u, v, fn in pts if fn >= thr]
+        cop = (float(c.cop_sole[0]), float(c.cop_sole[1]))
+        rect_margin = geometry.signed_distance(cop, self._rect[s])
+        hull = geometry.convex_hull(carrying) if carrying else np.zeros((0, 2))
+        if len(hull) < 3:
+            return 0.0, rect_margin, 0.0
+        margin = geometry.signed_distance(cop, hull)
+        area = 0.5 * abs(sum(hull[i, 0] * hull[(i + 1) % len(hull), 1]
+                             - hull[(i + 1) % len(hull), 0] * hull[i, 1] for i in range(len(hull))))
+        return margin, rect_margin, float(area / self._rect_area[s])
+
     def log_sensors(self, t0):
         sim = self.sim
         self.st.append(t0)
@@ -140,6 +262,15 @@ class Recorder:
         self.qpos_trace.append(sim.d.qpos.copy())
         self.rects.append([sim.sole_rectangle_world(s) for s in self.sides])
         self.loaded_s.append([sim.loaded[s] for s in self.sides])
+        n_loaded = sum(1 for s in self.sides if sim.loaded[s])
+        for s in self.sides:
+            if sim.loaded[s]:
+                mg, rm, area = self.support_region(s, sim.contacts[s])
+                self.sole_loaded_t[s].append(t0)
+                self.sole_margin[s].append(mg)
+                self.sole_rect_margin[s].append(rm)
+                self.sole_area[s].append(area)
+                self.sole_single[s].append(n_loaded == 1)
         for pt_fn, pts, margins in ((sim.measured_zmp, self.zmp, self.zmp_margin),
                                     (sim.contact_cop_world, self.cop, self.cop_margin)):
             z = pt_fn()
@@ -287,5 +418,85 @@ def build_report(sim, extra: dict) -> dict:
         "seed": sim.scenario.seed,
         "definitions": __doc__.split("Definitions", 1)[1].strip(),
     }
+    rep["truth"] = truth(sim, a, t_end, extra)
+    rep["pushes"] = sim.push_records()
+    rep["model_error"] = {"spec": sim.scenario.model_error, "drawn": sim.model_error}
+    rep["random_terrain"] = sim.scenario.random_terrain
     rep.update(extra)
     return rep
+
+
+def _stats(v):
+    v = np.asarray([x for x in v if math.isfinite(x)], dtype=float)
+    if not len(v):
+        return {"min": None, "p05": None, "median": None, "samples": 0}
+    return {"min": _f(np.min(v)), "p05": _f(np.percentile(v, 5)), "median": _f(np.median(v)),
+            "samples": int(len(v))}
+
+
+def ending(sim, steps: int, required: int, completed: bool | None) -> str:
+    """How the run ended (definitions: "ending" in the docstring)."""
+    if completed is False:
+        return "node_failed"
+    if sim.fell:
+        return "fell"
+    if steps >= required:
+        return "crossed"
+    if sim.stopped_reason == "stalled":
+        return "stalled"
+    if sim.walk_finished:
+        return "stopped_short"
+    return "stalled"
+
+
+def truth(sim, a, t_end, extra) -> dict:
+    rec: Recorder = sim.rec
+    t = a["t"]
+    upto = t <= t_end + 1e-12
+    required = sim.scenario.steps
+    if sim.scenario.stop_after_steps is not None:
+        required = min(required, sim.scenario.stop_after_steps)
+    steps = [s for s in rec.steps if not (sim.fell and s["t_contact_s"] > sim.fall_time)]
+    out = {"ending": ending(sim, len(steps), required, extra.get("completed")),
+           "steps": len(steps), "steps_required": required,
+           "step_events": steps, "rejected_touchdowns": rec.rejected,
+           "stall_s": sim.stall_s, "walk_finished": sim.walk_finished,
+           "walk_finished_reason": sim.walk_finished_reason}
+    if len(t) and upto.any():
+        tilt = np.arccos(np.clip(np.array(a["cos_tilt"])[upto], -1.0, 1.0))
+        i = int(np.argmax(tilt))
+        yaw = np.unwrap(np.array(rec.yaw)[upto])
+        base = a["base_pos"][upto]
+        y0 = yaw[0]
+        c, s_ = math.cos(y0), math.sin(y0)
+        dx, dy = (base[-1, :2] - base[0, :2]).tolist()
+        out.update({
+            "peak_tilt_rad": _f(tilt[i]), "peak_tilt_deg": _f(math.degrees(tilt[i])),
+            "peak_tilt_t_s": _f(t[upto][i]), "final_tilt_rad": _f(tilt[-1]),
+            "yaw_drift_rad": _f(yaw[-1] - y0), "max_abs_yaw_rad": _f(np.max(np.abs(yaw - y0))),
+            "forward_progress_m": _f(c * dx + s_ * dy), "lateral_drift_m": _f(-s_ * dx + c * dy)})
+    per = {}
+    all_single = []
+    for side in sim.sides:
+        lt = np.array(rec.sole_loaded_t[side])
+        sel = lt <= t_end + 1e-12 if len(lt) else np.zeros(0, bool)
+        mg = np.array(rec.sole_margin[side])[sel] if len(lt) else np.zeros(0)
+        rm = np.array(rec.sole_rect_margin[side])[sel] if len(lt) else np.zeros(0)
+        area = np.array(rec.sole_area[side])[sel] if len(lt) else np.zeros(0)
+        single = np.array(rec.sole_single[side], bool)[sel] if len(lt) else np.zeros(0, bool)
+        fin = np.isfinite(mg)
+        per[side] = {
+            "cop_margin_m": _stats(mg),
+            "edge_loaded_fraction": _f(np.mean(mg[fin] < rec.edge_m)) if fin.any() else None,
+            "single_support_cop_margin_m": _stats(mg[single]),
+            "single_support_edge_loaded_fraction": _f(np.mean(mg[single & fin] < rec.edge_m))
+            if (single & fin).any() else None,
+            "rect_margin_min_m": _f(np.min(rm[np.isfinite(rm)])) if np.isfinite(rm).any() else None,
+            "supported_fraction_median": _f(np.median(area)) if len(area) else None}
+        all_single.extend(mg[single & fin].tolist())
+    out["soles"] = per
+    out["single_support_cop_margin_m"] = _stats(all_single)
+    out["single_support_edge_loaded_fraction"] = (
+        _f(np.mean(np.array(all_single) < rec.edge_m)) if all_single else None)
+    out["definitions"] = "see 'definitions' (Ground truth)"
+    return out

@@ -80,6 +80,7 @@ EXIT_OK, EXIT_FELL, EXIT_BAD_INPUT, EXIT_NODE = 0, 1, 2, 3
 NONDETERMINISTIC_KEYS = ("wall_time_s", "realtime_factor", "run_info")
 
 NODE_NAME = "pta_walker"
+IMU_TOPIC = "imu"
 STATE_TOPIC = f"{NODE_NAME}/state"
 PHASE_STAND = 0
 
@@ -104,6 +105,8 @@ class Options:
     stand_after_s: float = 1.0
     max_wall_s: float = 3600.0
     trace: Path | None = None
+    seed: int | None = None                 # replaces the scenario's seed
+    sets: list = dataclasses.field(default_factory=list)   # KEY=VALUE (scenario.set_value)
 
 
 # ---- time on the control grid, in integer nanoseconds -------------------------------------
@@ -123,6 +126,11 @@ def _darray(v) -> array.array:
 
 def _dur_s(d) -> float:
     return int(d.sec) + int(d.nanosec) * 1e-9
+
+
+def _diag_cov(sigma: float) -> array.array:
+    v = float(sigma) ** 2
+    return array.array("d", [v, 0, 0, 0, v, 0, 0, 0, v])
 
 
 def window_from_msg(msg) -> Window:
@@ -213,6 +221,15 @@ class LockstepRun:
         self.failure: RunError | None = None
         self.stopped_reason: str | None = None
         self.walk_finished_at: float | None = None
+        me = self.sim.model_error
+        self._fp_history: list = []
+        self._fp_delay_ticks = int(round(me.get("sensor_delay_s", 0.0) / self.dt))
+        self._dropout = me.get("sensor_dropout", 0.0)
+        self._imu_dropout = self.sim.cfg["imu"]["dropout"]
+        self._drop_rng = np.random.default_rng([int(sc.seed), 6, 3])
+        self._imu_msg = None
+        self.dropped = {"foot_pressure": 0, "imu": 0}
+        self.base_frame = urdf_info.load(opts.urdf).root_link()
         self.wall = {"setup_s": 0.0, "discovery_s": 0.0, "lockstep_s": 0.0, "waiting_for_node_s": 0.0}
 
     # -- ROS entities -------------------------------------------------------------------------
@@ -223,10 +240,11 @@ class LockstepRun:
         from rclpy.signals import SignalHandlerOptions
         from pta_walker_msgs.msg import FootPressure, WalkState
         from rosgraph_msgs.msg import Clock
-        from sensor_msgs.msg import JointState
+        from sensor_msgs.msg import Imu, JointState
         from trajectory_msgs.msg import JointTrajectory
 
-        self._msg = {"FootPressure": FootPressure, "Clock": Clock, "JointState": JointState}
+        self._msg = {"FootPressure": FootPressure, "Clock": Clock, "JointState": JointState,
+                     "Imu": Imu}
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id,
                    signal_handler_options=SignalHandlerOptions.NO)
@@ -243,6 +261,7 @@ class LockstepRun:
         self.pub_fp = {s: n.create_publisher(FootPressure, f"foot_pressure/{s}", qos(BE, 5))
                        for s in self.sim.sides}
         self.pub_js = n.create_publisher(JointState, "joint_states", qos(R, 10))
+        self.pub_imu = n.create_publisher(Imu, IMU_TOPIC, qos(BE, 5))
         self.sub_traj = n.create_subscription(JointTrajectory, "joint_trajectory", self._on_traj,
                                               qos(R, 10))
         self.sub_state = n.create_subscription(WalkState, STATE_TOPIC, self._on_state, qos(R, 10))
@@ -277,15 +296,47 @@ class LockstepRun:
 
     # -- publishing -----------------------------------------------------------------------
     def _make_sensor_msgs(self, t_ns: int):
+        """The messages of tick t_ns. Model error: a foot_pressure message is left out with
+        probability sensor_dropout (per side and tick), and carries the reading (and stamp) of
+        sensor_delay_s earlier (whole ticks; the oldest there is at the start); the IMU message
+        is left out with probability imu.dropout."""
         FootPressure, JointState = self._msg["FootPressure"], self._msg["JointState"]
         stamp = _to_time_msg(t_ns)
         fps = []
-        for side, (frame, _t, forces) in self.sim.sample_sensors().items():
+        readings = self.sim.sample_sensors()
+        self._fp_history.append((t_ns, readings))
+        if len(self._fp_history) > self._fp_delay_ticks + 1:
+            self._fp_history.pop(0)
+        src_ns, src = self._fp_history[0]
+        for side, (frame, _t, forces) in src.items():
+            if self._dropout > 0 and self._drop_rng.random() < self._dropout:
+                self.dropped["foot_pressure"] += 1
+                continue
             m = FootPressure()
-            m.header.stamp = stamp
+            m.header.stamp = _to_time_msg(src_ns)
             m.header.frame_id = frame
             m.forces = array.array("d", forces)
             fps.append((side, m))
+        self._imu_msg = None
+        if not (self._imu_dropout > 0 and self._drop_rng.random() < self._imu_dropout):
+            r = self.sim.imu_reading(forward=False)
+            im = self._msg["Imu"]()
+            im.header.stamp = stamp
+            im.header.frame_id = self.base_frame
+            q = r.orientation_xyzw.tolist()
+            im.orientation.x, im.orientation.y, im.orientation.z, im.orientation.w = q
+            w, acc = r.angular_velocity.tolist(), r.linear_acceleration.tolist()
+            im.angular_velocity.x, im.angular_velocity.y, im.angular_velocity.z = w
+            im.linear_acceleration.x, im.linear_acceleration.y, im.linear_acceleration.z = acc
+            cfg = self.sim.cfg["imu"]
+            im.orientation_covariance = _diag_cov(cfg["orientation_noise_rad"])
+            im.angular_velocity_covariance = _diag_cov(math.hypot(cfg["gyro_noise_radps"],
+                                                                  cfg["gyro_bias_radps"]))
+            im.linear_acceleration_covariance = _diag_cov(math.hypot(cfg["accel_noise_mps2"],
+                                                                     cfg["accel_bias_mps2"]))
+            self._imu_msg = im
+        else:
+            self.dropped["imu"] += 1
         names, q, qd, tau = self.sim.joint_state()
         js = JointState()
         js.header.stamp = stamp
@@ -300,6 +351,8 @@ class LockstepRun:
     def _publish(self, fps, js, clock, with_state=True):
         for side, m in fps:
             self.pub_fp[side].publish(m)
+        if self._imu_msg is not None:
+            self.pub_imu.publish(self._imu_msg)
         if with_state and self.pub_js.get_subscription_count() > 0:
             self.pub_js.publish(js)
         self.pub_clock.publish(clock)
@@ -402,11 +455,16 @@ class LockstepRun:
         return None if z is None else (float(z[0]), float(z[1]))
 
     def _walk_done(self) -> bool:
+        """The node stands after having walked: with step_index >= steps the walk is done, with
+        fewer it stopped short (the report's truth.ending tells which from the ground truth)."""
         if not self.state_log:
             return False
         last = self.state_log[-1]
-        walked = any(s["phase"] != PHASE_STAND for s in self.state_log)
-        return walked and last["phase"] == PHASE_STAND and last["step_index"] >= self.sc.steps
+        if last["phase"] != PHASE_STAND:
+            return False
+        if not getattr(self, "_walked", False):
+            self._walked = any(s["phase"] != PHASE_STAND for s in self.state_log)
+        return self._walked
 
     def run(self) -> dict:
         w_setup = time.monotonic()
@@ -442,9 +500,17 @@ class LockstepRun:
                     if self._walk_done():
                         if self.walk_finished_at is None:
                             self.walk_finished_at = sim.t
+                            sim.walk_finished = True
+                            last = self.state_log[-1]
+                            sim.walk_finished_reason = (
+                                f"the node stands (step_index {last['step_index']} of "
+                                f"{self.sc.steps}) at t={sim.t:.3f} s")
                         if sim.t >= self.walk_finished_at + self.opts.stand_after_s - 1e-9:
                             self.stopped_reason = "walk finished"
                             break
+                    elif self.walk_finished_at is not None:       # it walks again
+                        self.walk_finished_at = None
+                        sim.walk_finished = None
                     if time.monotonic() - w_loop > self.opts.max_wall_s:
                         raise RunError(f"wall-clock limit of {self.opts.max_wall_s} s reached at "
                                        f"t={sim.t:.3f} s", EXIT_NODE)
@@ -555,10 +621,33 @@ class LockstepRun:
                 "clock_republished": self.republished,
             },
         }
+        extra["sensor_messages_dropped"] = dict(self.dropped)
+        extra["imu"] = {"topic": IMU_TOPIC, "frame_id": self.base_frame,
+                        "settings": sim.cfg["imu"],
+                        "gyro_bias_radps": sim.imu.gyro_bias.tolist(),
+                        "accel_bias_mps2": sim.imu.accel_bias.tolist()}
         rep = sim.report(extra)
         # the report's own sim/wall figures are the physics loop's: replace them by the run's
         rep.update({k: extra[k] for k in ("sim_time_s", "wall_time_s", "realtime_factor",
                                           "stopped_reason")})
+        # cross-check of the true steps with the node's own step count: the node's step_index
+        # and phase at each step's contact instant
+        log = self.state_log
+        if log:
+            import bisect
+            ts = [x["t"] for x in log]
+            for ev in rep["truth"]["step_events"]:
+                i = bisect.bisect_right(ts, ev["t_contact_s"] + 1e-9) - 1
+                if i >= 0:
+                    ev["node_step_index"] = log[i]["step_index"]
+                    ev["node_phase"] = log[i]["phase_name"]
+            for pr in rep["pushes"]:
+                if pr.get("t_start_s") is not None:
+                    i = bisect.bisect_right(ts, pr["t_start_s"] + 1e-9) - 1
+                    if i >= 0:
+                        pr["node_phase"] = log[i]["phase_name"]
+                        pr["node_step_index"] = log[i]["step_index"]
+                        pr["node_time_in_phase_s"] = log[i]["time_in_phase"]
         return rep
 
 
@@ -576,7 +665,7 @@ def run(scenario_name: str, report_path: Path, opts: Options | None = None) -> R
     before the lockstep began (node missing, exited, never appeared); nothing is written then."""
     opts = opts or Options()
     try:
-        sc = scenario.load(scenario_name)
+        sc = scenario.load(scenario_name, seed=opts.seed, sets=opts.sets)
     except scenario.ScenarioError as exc:
         raise RunError(str(exc), EXIT_BAD_INPUT) from None
     lr = LockstepRun(sc, report_path, opts)
@@ -610,6 +699,11 @@ def main(argv=None) -> int:
                     help="extra argument after the node's --ros-args (repeat), e.g. "
                          "--node-arg=-p --node-arg=feedback.enabled:=false")
     ap.add_argument("--urdf", default=str(model.DEFAULT_URDF))
+    ap.add_argument("--seed", type=int, default=None,
+                    help="replace the scenario's seed (its random terrain, pushes, model error, noise)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", dest="sets",
+                    help="change the scenario first (repeat): dotted key, [i] for list items, "
+                         "YAML value, e.g. --set pushes[0].impulse_ns=0.6")
     ap.add_argument("--render", metavar="DIR", help="also write a trace and render a PNG strip, a "
                                                      "GIF and the plots into DIR (MUJOCO_GL=egl)")
     ap.add_argument("--trace", help="write the recorded run (npz) for render.py")
@@ -631,7 +725,11 @@ def main(argv=None) -> int:
                    plan_binary=resolve_binary(args.plan_binary) if args.plan_binary else None,
                    node_args=args.node_arg, urdf=Path(args.urdf),
                    discovery_timeout_s=args.discovery_timeout, answer_timeout_s=args.answer_timeout,
-                   max_wall_s=args.max_wall, trace=Path(trace) if trace else None)
+                   max_wall_s=args.max_wall, trace=Path(trace) if trace else None,
+                   seed=args.seed, sets=args.sets)
+    if args.seed is not None and args.seed < 0:
+        print("run_scenario: error: --seed must be >= 0", file=sys.stderr)
+        return EXIT_BAD_INPUT
     try:
         res = run(args.scenario, Path(args.report), opts)
     except RunError as exc:
@@ -647,7 +745,8 @@ def main(argv=None) -> int:
           f"wall ({rep['realtime_factor'] or 0:.1f}x real time while walking); "
           f"fell={rep['fell']}"
           + (f" at {rep['fall_time_s']:.3f} s ({rep['fall_reason']})" if rep["fell"] else "")
-          + f"; steps={rep['steps_completed']}; node: {n.get('ticks_answered')} ticks, "
+          + f"; touchdowns={rep['steps_completed']}; true steps={rep['truth']['steps']}; "
+            f"ending={rep['truth']['ending']}; node: {n.get('ticks_answered')} ticks, "
             f"{n.get('touchdowns_detected', 0)} touchdowns detected; stopped: {rep['stopped_reason']}")
     print(f"report: {args.report}")
     if args.render:

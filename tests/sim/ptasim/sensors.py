@@ -21,6 +21,7 @@ then clamped at 0 (a force-sensing resistor does not read negative).
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import mujoco
 import numpy as np
@@ -34,6 +35,7 @@ class FootContact:
     cop_sole: np.ndarray         # (2,) in the sole frame; nan when unloaded
     touching: bool               # any contact with the ground at all (even unloaded)
     n_contacts: int
+    points: list = dataclasses.field(default_factory=list)  # (u, v, fn) per contact, sole frame
 
 
 @dataclasses.dataclass
@@ -98,6 +100,7 @@ def foot_contacts(sm: SimModel, d: mujoco.MjData) -> dict[str, FootContact]:
         yx, yy, yz = r[1], r[4], r[7]                  # sole y axis
         zx, zy, zz = r[2], r[5], r[8]                  # sole z axis
         total = mx = my = 0.0
+        pts = []
         for i, sign in items:
             mujoco.mj_contactForce(m, d, i, f6)       # on geom2 from geom1, contact frame
             fr = frames[i]                             # rows: normal, tangent1, tangent2
@@ -108,11 +111,14 @@ def foot_contacts(sm: SimModel, d: mujoco.MjData) -> dict[str, FootContact]:
             fn = sign * (fwx * zx + fwy * zy + fwz * zz)
             px, py, pz = positions[i]
             px, py, pz = px - ox, py - oy, pz - oz
+            u = px * xx + py * xy + pz * xz
+            v = px * yx + py * yy + pz * yz
             total += fn
-            mx += fn * (px * xx + py * xy + pz * xz)
-            my += fn * (px * yx + py * yy + pz * yz)
+            mx += fn * u
+            my += fn * v
+            pts.append((u, v, fn))
         cop = np.array([mx / total, my / total]) if total > 1e-9 else np.full(2, np.nan)
-        out[side] = FootContact(total, cop, True, len(items))
+        out[side] = FootContact(total, cop, True, len(items), pts)
     return out
 
 
@@ -121,22 +127,92 @@ def foot_contact(sm: SimModel, d: mujoco.MjData, foot: Foot) -> FootContact:
 
 
 class SensorModel:
-    """Readings of all feet, with optional seeded noise."""
+    """Readings of all feet, with optional seeded noise and (model error) a constant bias per
+    sensor and a second noise source: reading = max(0, true + bias + n1 + n2), n1 ~ N(0,
+    noise_sigma) (sensors.noise_sigma_n, from the generator seeded with the scenario's seed as
+    before), n2 ~ N(0, extra_noise) (model_error.sensor_noise_n, its own stream)."""
 
-    def __init__(self, sm: SimModel, noise_sigma: float = 0.0, seed: int | None = None):
+    def __init__(self, sm: SimModel, noise_sigma: float = 0.0, seed: int | None = None,
+                 bias: dict | None = None, extra_noise: float = 0.0):
         self.sm = sm
         self.sigma = float(noise_sigma)
         self.rng = np.random.default_rng(seed)
+        self.extra = float(extra_noise)
+        self.rng2 = np.random.default_rng([int(seed or 0), 6])
         self.bary = {side: barycentric_matrix(f.sensor_xy) for side, f in sm.feet.items()}
+        bias = bias or {}
+        self.bias = {side: np.array([bias.get(n, 0.0) for n in f.sensor_frames])
+                     for side, f in sm.feet.items()}
+        self.biased = any(b.any() for b in self.bias.values())
 
     def read(self, contacts: dict[str, FootContact]) -> dict[str, FootReading]:
         out = {}
         for side, c in contacts.items():
             forces, clipped = distribute(c.normal_force, c.cop_sole, self.bary[side])
-            if self.sigma > 0:
-                forces = np.clip(forces + self.rng.normal(0.0, self.sigma, 3), 0.0, None)
+            if self.sigma > 0 or self.extra > 0 or self.biased:
+                if self.sigma > 0:
+                    forces = forces + self.rng.normal(0.0, self.sigma, 3)
+                if self.extra > 0:
+                    forces = forces + self.rng2.normal(0.0, self.extra, 3)
+                forces = np.clip(forces + self.bias[side], 0.0, None)
             out[side] = FootReading(forces, clipped)
         return out
 
     def sensor_world_xy(self, d: mujoco.MjData, side: str) -> np.ndarray:
         return np.array([d.site_xpos[s][:2] for s in self.sm.feet[side].sensor_sites])
+
+
+def _quat_mul(a, b):
+    w1, x1, y1, z1 = a
+    w2, x2, y2, z2 = b
+    return np.array([w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2, w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+                     w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2, w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
+
+
+@dataclasses.dataclass
+class ImuReading:
+    orientation_xyzw: np.ndarray    # pelvis orientation in the world (x forward, z up), ROS order
+    angular_velocity: np.ndarray    # rad/s, pelvis frame
+    linear_acceleration: np.ndarray  # m/s^2, pelvis frame, specific force (+9.81 up at rest)
+
+
+class ImuModel:
+    """The pelvis IMU from MuJoCo's gyro, accelerometer and frame-orientation sensors on the
+    `imu` site (model.py: base_link's origin and axes), plus noise and a constant bias per axis
+    (settings.IMU). The orientation is the true one rotated by a small random rotation (a
+    rotation vector with each component ~ N(0, orientation_noise_rad)); it has no bias. The
+    seed stream is separate from every other (randomize.STREAM_IMU)."""
+
+    def __init__(self, m: mujoco.MjModel, cfg: dict, seed: int):
+        self.cfg = dict(cfg)
+        self.rng = np.random.default_rng([int(seed), 5, 1])
+        rb = np.random.default_rng([int(seed), 5, 0])
+        self.gyro_bias = rb.uniform(-1, 1, 3) * cfg["gyro_bias_radps"]
+        self.accel_bias = rb.uniform(-1, 1, 3) * cfg["accel_bias_mps2"]
+        adr = {}
+        for name in ("imu_gyro", "imu_accel", "imu_quat"):
+            i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, name)
+            adr[name] = int(m.sensor_adr[i])
+        self.adr = adr
+
+    def true_values(self, d: mujoco.MjData):
+        a = self.adr
+        return (d.sensordata[a["imu_quat"]:a["imu_quat"] + 4].copy(),
+                d.sensordata[a["imu_gyro"]:a["imu_gyro"] + 3].copy(),
+                d.sensordata[a["imu_accel"]:a["imu_accel"] + 3].copy())
+
+    def read(self, d: mujoco.MjData) -> ImuReading:
+        """Of the state whose derived quantities `d` holds (call mj_forward first)."""
+        q, w, acc = self.true_values(d)
+        c = self.cfg
+        if c["orientation_noise_rad"] > 0:
+            rv = self.rng.normal(0.0, c["orientation_noise_rad"], 3)
+            ang = float(np.linalg.norm(rv))
+            if ang > 0:
+                dq = np.concatenate([[math.cos(ang / 2)], math.sin(ang / 2) * rv / ang])
+                q = _quat_mul(q, dq)
+        w = w + self.gyro_bias + (self.rng.normal(0.0, c["gyro_noise_radps"], 3)
+                                  if c["gyro_noise_radps"] > 0 else 0.0)
+        acc = acc + self.accel_bias + (self.rng.normal(0.0, c["accel_noise_mps2"], 3)
+                                       if c["accel_noise_mps2"] > 0 else 0.0)
+        return ImuReading(np.array([q[1], q[2], q[3], q[0]]), w, acc)

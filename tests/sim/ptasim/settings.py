@@ -101,6 +101,36 @@ FALL = {
     "stop_after_s": 0.5,
 }
 
+# Simulated IMU at the pelvis (base_link's origin and axes): orientation, angular velocity and
+# linear acceleration (specific force: reads +9.81 m/s^2 along the body's up axis at rest), as
+# sensor_msgs/msg/Imu. Noise: Gaussian per sample and axis; bias: constant per run and axis,
+# uniform in [-b, b] from the scenario's seed. Defaults: a consumer MEMS IMU (MPU-6050 class)
+# after the usual start-up calibration.
+IMU = {
+    "orientation_noise_rad": 0.002,      # per axis, a small rotation applied to the true one
+    "gyro_noise_radps": 0.003,
+    "gyro_bias_radps": 0.005,
+    "accel_noise_mps2": 0.03,
+    "accel_bias_mps2": 0.05,
+    "dropout": 0.0,                      # probability that one tick's message is not published
+}
+
+# Ground truth in the report (report.py defines every figure).
+TRUTH = {
+    # A counted touchdown is a step when the sole then stays loaded this long without a break
+    # (a bounce leaves the ground again sooner) ...
+    "step_hold_s": 0.20,
+    # ... and it landed at least this far (xy) from where that foot last rested (the start, or
+    # its previous step): a foot that bounces back onto its old place has not stepped.
+    "step_min_travel_m": 0.02,
+    # Contact points that carry at least this share of their sole's normal force span the
+    # sole's supported region (the convex hull of its force-carrying contact points).
+    "cop_force_fraction": 0.01,
+    # A loaded sole's CoP closer than this to the edge of its supported region counts as
+    # edge-loaded (tipping about that edge, or about to).
+    "edge_margin_m": 0.005,
+}
+
 # Foot frames of the robot (URDF frame names). The sole frame's parent link carries the foot's
 # collision box, which is read from the URDF: nothing about the geometry is repeated here.
 FEET = {
@@ -123,4 +153,6 @@ def defaults() -> dict:
         "sensors": copy.deepcopy(SENSORS),
         "contact_state": copy.deepcopy(CONTACT_STATE),
         "fall": copy.deepcopy(FALL),
+        "imu": copy.deepcopy(IMU),
+        "truth": copy.deepcopy(TRUTH),
     }
