@@ -36,6 +36,9 @@ def run(plan_path, scenario: Scenario, duration_s: float | None = None, window_p
         while nxt < len(ticks) and ticks[nxt] <= sim.t + 1e-9:
             sim.submit(plan.window(nxt, window_points, float(ticks[nxt]), with_accelerations))
             nxt += 1
+        if nxt >= len(ticks) and not sim.walk_finished:     # the plan has been played
+            sim.walk_finished = True
+            sim.walk_finished_reason = f"the plan ended at t={float(ticks[-1]):.3f} s"
         sim.step()
         if sim.wall_time_s > max_wall_s:
             sim.stopped_reason = f"wall-clock limit {max_wall_s} s"

@@ -256,6 +256,7 @@ class Simulation:
             swing = [s for s in self.sides if s != stance][0]
             lift = self.rec.last_liftoff.get(swing)
             rec["stance_side"] = stance
+            # since the swing foot last unloaded (its load may flicker as it leaves)
             rec["single_support_elapsed_s"] = (t0 - lift) if lift is not None else None
             lat = math.sin(math.radians(p["direction_deg"]))
             if abs(lat) > 0.5:

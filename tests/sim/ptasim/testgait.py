@@ -59,7 +59,8 @@ def smooth(x):
 
 def walk(urdf: urdf_info.UrdfInfo, joint_names, steps=4, stride=0.05, lift=0.02,
          t_single=2.0, t_double=1.5, shift=0.045, crouch=0.4, foot_y=0.045, rate=100.0,
-         t_start=0.5, t_end=1.0):
+         t_start=0.5, t_end=1.0, bounce_step: int | None = None, bounce_depth=0.005,
+         bounce_window=(0.42, 0.56)):
     """Returns (t, Q, info) for a walk of `steps` steps (first swing: right foot). Each swing
     lands the foot `stride` ahead of the stance foot. Soles at y = +-foot_y (narrower than the
     hips, so that the pelvis can get over a sole within the hip-roll limits); `shift`: lateral
@@ -89,10 +90,14 @@ def walk(urdf: urdf_info.UrdfInfo, joint_names, steps=4, stride=0.05, lift=0.02,
         x1 = feet[stance][0] + stride
         f_fixed = {kk: list(v) for kk, v in feet.items()}
 
-        def swing_fn(s, p=list(p1), f=f_fixed, sw=swing, x0=x0, x1=x1):
+        def swing_fn(s, p=list(p1), f=f_fixed, sw=swing, x0=x0, x1=x1, dip=bounce_step == k):
             ff = {kk: list(v) for kk, v in f.items()}
             ff[sw][0] = x0 + (x1 - x0) * smooth((s - 0.2) / 0.6)   # forward once lifted
             ff[sw][2] = lift * (smooth(2 * s) if s < 0.5 else 1.0 - smooth(2 * s - 1))
+            a, b = bounce_window
+            if dip and a < s < b:
+                w = math.sin(math.pi * (s - a) / (b - a)) ** 2
+                ff[sw][2] -= (ff[sw][2] + bounce_depth) * w
             return p, ff
 
         segments.append((t_single, swing_fn))
