@@ -2,7 +2,6 @@
 the ground truth of the report (true steps, endings). Open loop and cheap; the closed-loop runs
 with the real node are in test_sim_families.py."""
 
-import copy
 import hashlib
 import math
 
@@ -11,7 +10,7 @@ import numpy as np
 import pytest
 import yaml
 
-from ptasim import csvplan, model, openloop, randomize, scenario, testgait, urdf_info
+from ptasim import csvplan, model, openloop, randomize, report, scenario, testgait, urdf_info
 from ptasim.sim import Simulation
 from sim_helpers import NAMES, write_plan
 
@@ -63,6 +62,7 @@ def test_blocks_within_ranges(family):
             assert _in(math.degrees(b["yaw_rad"]), spec["yaw_deg"])
             polys.append(randomize._rect(b["pos"][0], b["pos"][1], b["size"][0] / 2,
                                          b["size"][1] / 2, b["yaw_rad"]))
+            assert min(x for x, _ in polys[-1]) >= spec["footprint_x_min_m"] - 1e-12
         if not spec.get("overlap", True):
             for i in range(len(polys)):
                 for j in range(i):
@@ -73,6 +73,14 @@ def test_blocks_within_ranges(family):
     assert sc.node_parameters["gait.double_support_duration"] == 2.0
     assert sc.node_parameters["gait.swing_height"] == 0.05
     assert all(b["size"][:2] == [0.10, 0.08] for b in sc.terrain)
+
+
+@pytest.mark.parametrize("family", FAMILIES)
+def test_start_position_is_clear_for_every_seed(family):
+    """Every seed from 1 to 40 gives a world whose start pose touches only the floor (else the
+    run would stop with a scenario error)."""
+    for seed in range(1, 41):
+        Simulation(scenario.load(family, seed=seed))
 
 
 def test_ramp_surface_is_what_the_family_says():
@@ -372,24 +380,24 @@ def test_truth_counts_a_bounce_as_no_step_and_marks_crossed_and_stopped_short(tm
     """The test walk with a dip to the floor in the middle of step 2's swing: that foot
     touches down for a moment (counted as a touchdown by steps_completed), lifts again and
     lands as planned. Truth: 3 steps, the dip rejected as a bounce; ending "crossed" with
-    3 steps required, "stopped_short" with 4 (the plan ended)."""
+    3 steps required, "stopped_short" with 4 (the plan ended first)."""
     info = urdf_info.load(model.DEFAULT_URDF)
     t, Q, _ = testgait.walk(info, NAMES, steps=3, bounce_step=1)
     csvplan.write(tmp_path / "b.csv", t, NAMES, Q)
-    for steps, ending in ((3, "crossed"), (4, "stopped_short")):
-        sc = scenario.from_dict(_base(command={"steps": steps}))
-        sim, extra = openloop.run(tmp_path / "b.csv", sc)
-        rep = sim.report(extra)
-        tr = rep["truth"]
-        assert not rep["fell"] and rep["steps_completed"] == 4           # touchdowns: + the bounce
-        assert tr["steps"] == 3, tr["step_events"]
-        (rej,) = tr["rejected_touchdowns"]
-        assert rej["foot"] == "left" and rej["reason"].startswith("bounce")
-        assert [e["foot"] for e in tr["step_events"]] == ["right", "left", "right"]
-        assert all(e["travel_m"] > 0.04 for e in tr["step_events"])
-        assert tr["ending"] == ending, (steps, tr["ending"])
-        if steps == 4:
-            break
+    sc = scenario.from_dict(_base(command={"steps": 3}))
+    sim, extra = openloop.run(tmp_path / "b.csv", sc)
+    rep = sim.report(extra)
+    tr = rep["truth"]
+    assert not rep["fell"] and rep["steps_completed"] == 4           # touchdowns: + the bounce
+    assert tr["steps"] == 3, tr["step_events"]
+    (rej,) = tr["rejected_touchdowns"]
+    assert rej["foot"] == "left" and rej["reason"].startswith("bounce")
+    assert [e["foot"] for e in tr["step_events"]] == ["right", "left", "right"]
+    assert all(e["travel_m"] > 0.04 for e in tr["step_events"])
+    assert tr["ending"] == "crossed" and tr["walk_finished"]
+    # the same run had 4 steps been asked for: the plan ended first (the report's function)
+    assert report.ending(sim, tr["steps"], 4, None) == "stopped_short"
+    assert report.ending(sim, tr["steps"], 4, False) == "node_failed"
     # the ground-truth figures are there and sensible on a flat floor
     assert tr["peak_tilt_deg"] < 10 and abs(tr["yaw_drift_rad"]) < 0.1
     assert 0.05 < tr["forward_progress_m"] < 0.2

@@ -21,6 +21,8 @@ Terrain (`random_terrain:`, a list; each entry expands to boxes appended to `ter
       region: {x_m: [0.15, 0.80], y_m: [-0.15, 0.15]}    # where the block centres fall
       overlap: true            # false: blocks are redrawn until their footprints are at
       min_gap_m: 0.0           #   least min_gap_m apart (error after 1000 draws per block)
+      footprint_x_min_m: 0.08  # a block is redrawn while any corner of it is behind this x
+                               # (keeps the start position clear: toes at x = 0.05)
 
   Each block is a box whose top face is height_m above the floor and which reaches
   `BURY_M` below it (the part below the floor is inside the floor and never touched): so a
@@ -102,6 +104,7 @@ def blocks(spec: dict, r: np.random.Generator, where: str) -> list[dict]:
     reg = spec["region"]
     overlap = spec.get("overlap", True)
     gap = spec.get("min_gap_m", 0.0)
+    xmin = spec.get("footprint_x_min_m")
     out, polys = [], []
     for i in range(n):
         for _ in range(MAX_DRAWS):
@@ -112,11 +115,14 @@ def blocks(spec: dict, r: np.random.Generator, where: str) -> list[dict]:
             cx = draw(r, reg["x_m"])
             cy = draw(r, reg["y_m"])
             poly = _rect(cx, cy, lx / 2, wy / 2, yaw)
+            if xmin is not None and min(x for x, _ in poly) < xmin:
+                continue
             if overlap or all(_separated(poly, p, gap) for p in polys):
                 break
         else:
-            raise RandomizeError(f"{where}: cannot place block {i + 1} of {n} without overlap "
-                                 f"(min_gap_m {gap}) in the region after {MAX_DRAWS} draws")
+            raise RandomizeError(f"{where}: cannot place block {i + 1} of {n} in the region "
+                                 f"(overlap {overlap}, min_gap_m {gap}, footprint_x_min_m "
+                                 f"{xmin}) after {MAX_DRAWS} draws")
         polys.append(poly)
         out.append({"name": f"{name}{i}", "pos": [cx, cy, (h - BURY_M) / 2],
                     "size": [lx, wy, h + BURY_M], "yaw_rad": yaw,

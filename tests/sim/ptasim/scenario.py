@@ -236,7 +236,7 @@ _BLOCKS = Struct({
     "length_m": Range(_POS_M), "width_m": Range(_POS_M), "height_m": Range(Num(0.001, 0.2)),
     "yaw_deg": Range(Num(-360, 360)),
     "region": Struct({"x_m": Range(Num()), "y_m": Range(Num())}, required=("x_m", "y_m")),
-    "overlap": Bool(), "min_gap_m": Num(0),
+    "overlap": Bool(), "min_gap_m": Num(0), "footprint_x_min_m": Num(),
 }, required=("kind", "count", "length_m", "width_m", "height_m", "region"))
 _RAMP = Struct({
     "kind": Str(("ramp",)), "name": Str(), "start_x_m": Range(Num(0.1)),

@@ -13,6 +13,7 @@ random_terrain:
     height_m: 0.01
     yaw_deg: [-180, 180]
     region: {x_m: [0.12, 1.00], y_m: [-0.15, 0.15]}
+    footprint_x_min_m: 0.08      # the start position stays clear (toes at x = 0.05)
     overlap: true
 node_parameters:
   gait.swing_height: 0.03

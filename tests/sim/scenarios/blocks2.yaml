@@ -14,6 +14,7 @@ random_terrain:
     height_m: 0.02
     yaw_deg: [-180, 180]
     region: {x_m: [0.15, 0.80], y_m: [-0.15, 0.15]}
+    footprint_x_min_m: 0.08      # the start position stays clear (toes at x = 0.05)
     overlap: false
 node_parameters:
   gait.single_support_duration: 5.0

@@ -12,6 +12,7 @@ random_terrain:
     height_m: [0.003, 0.008]
     yaw_deg: [-180, 180]
     region: {x_m: [0.08, 1.10], y_m: [-0.20, 0.20]}
+    footprint_x_min_m: 0.07      # the start position stays clear (toes at x = 0.05)
     overlap: true
 node_parameters: {}
 command:

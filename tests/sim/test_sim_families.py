@@ -1,0 +1,99 @@
+"""The robustness families (issue 14) in closed loop with the real release node, one fixed seed
+each, cut short (run.duration_s) so that the whole file costs about a minute: each run
+completes, its world is the seed's, and its report carries the ground truth. Nothing here
+depends on the walker succeeding on random terrain (it does not yet); the full batches are
+benchmark commands (tests/sim/README.md, "Robustness batches"), not tests."""
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from ptasim import plan, rosnode, scenario
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+RUN_SCENARIO = HERE / "run_scenario"
+RUN_BATCH = HERE / "run_batch"
+REPORTS = ROOT / "target" / "test-reports" / "sim-families"
+
+# family -> (seed, extra --set): walk time after settling, and pushes brought into that time
+FAMILIES = {
+    "blocks2": (11, ["run.duration_s=7"]),
+    "blocks1": (11, ["run.duration_s=6"]),
+    "rough": (11, ["run.duration_s=6"]),
+    "ramp": (11, ["run.duration_s=6"]),
+    "flat-model-error": (11, ["run.duration_s=5"]),
+    "flat-push-left": (11, ["run.duration_s=5", "pushes[0].at={time_s: 3.0}"]),
+}
+TRUTH_KEYS = {"ending", "steps", "steps_required", "step_events", "rejected_touchdowns",
+              "peak_tilt_rad", "yaw_drift_rad", "lateral_drift_m", "forward_progress_m", "soles",
+              "single_support_cop_margin_m", "single_support_edge_loaded_fraction"}
+
+
+def _run(name, seed, sets, out):
+    cmd = [str(RUN_SCENARIO), name, "--seed", str(seed), "--report", str(out),
+           "--binary", str(plan.check_executable(plan.default_binary()))]
+    for s in sets:
+        cmd += ["--set", s]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, f"{cmd} exited {proc.returncode}\n{proc.stderr[-3000:]}"
+    return json.loads(Path(out).read_text())
+
+
+@pytest.mark.parametrize("name", list(FAMILIES))
+def test_family_runs_in_closed_loop_with_ground_truth(name):
+    seed, sets = FAMILIES[name]
+    REPORTS.mkdir(parents=True, exist_ok=True)
+    rep = _run(name, seed, sets, REPORTS / f"{name}-s{seed}.json")
+    assert rep["completed"] and rep["error"] is None
+    assert rep["seed"] == seed and rep["node"]["ticks_answered"] > 0
+    sc = scenario.load(name, seed=seed, sets=sets)
+    assert rep["terrain"] == json.loads(json.dumps(sc.terrain))      # the seed's world
+    t = rep["truth"]
+    assert TRUTH_KEYS <= set(t)
+    assert t["ending"] in ("crossed", "fell", "stalled", "stopped_short")
+    assert t["steps"] <= rep["steps_completed"]
+    if name == "flat-push-left":
+        (p,) = rep["pushes"]
+        assert p["applied"] and p["t_after_settle_s"] == pytest.approx(3.0)
+        assert p["direction"] == "left" and "node_phase" in p
+    if name == "flat-model-error":
+        assert set(rep["model_error"]["drawn"]) == {"link_mass_scale", "servo_kp", "sensor_bias_n"}
+        assert rep["servo_settings"]["kp"] == 40.0      # the defaults; the drawn gains are apart
+    assert rep["imu"]["frame_id"] == "base_link" and rep["sensor_messages_dropped"]["imu"] == 0
+
+
+def test_batch_runner_table_summary_and_determinism(tmp_path):
+    """Two seeds of a short blocks1 run on both cores: the table, one report per seed, the
+    summary JSON; and a seed run again alone gives the same report (apart from the
+    nondeterministic keys)."""
+    sets = ["run.duration_s=4"]
+    cmd = [str(RUN_BATCH), "blocks1", "--seeds", "3-4", "--out", str(tmp_path), "--jobs", "2",
+           "--binary", str(plan.check_executable(plan.default_binary()))]
+    for s in sets:
+        cmd += ["--set", s]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "success (crossed)" in proc.stdout and "peak trunk tilt" in proc.stdout
+    summ = json.loads((tmp_path / "summary.json").read_text())
+    assert [r["seed"] for r in summ["rows"]] == [3, 4]
+    assert sum(summ["summary"]["endings"].values()) == 2
+    a = json.loads((tmp_path / "blocks1-s3.json").read_text())
+    b = json.loads((tmp_path / "blocks1-s4.json").read_text())
+    assert a["terrain"] != b["terrain"]
+    again = _run("blocks1", 3, sets, tmp_path / "again.json")
+
+    def strip(r):
+        return {k: v for k, v in r.items() if k not in rosnode.NONDETERMINISTIC_KEYS}
+    assert strip(again) == strip(a)
+
+
+def test_batch_runner_rejects_bad_input(tmp_path):
+    for args, text in ((["blocks1", "--seeds", "5-2"], "bad seed range"),
+                       (["nosuch", "--seeds", "1"], "unknown scenario"),
+                       (["blocks1", "--seeds", "1", "--set", "run.duration=3"], "run.duration")):
+        proc = subprocess.run([str(RUN_BATCH), *args, "--out", str(tmp_path)],
+                              capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2 and text in proc.stderr, proc.stderr
