@@ -31,8 +31,11 @@ What a run does:
     Nothing depends on wall time except the bounds, so a run gives the same report on an idle
     and on a loaded machine; the keys in NONDETERMINISTIC_KEYS are the only exceptions.
  5. Ends at a fall (+ fall.stop_after_s), at run.duration_s after settling, at run.stop_after_steps
-    touchdowns, or `stand_after_s` after the node's WalkState reports the walk finished (phase
-    stand with step_index >= steps). Stops the node (SIGTERM, bounded, then SIGKILL) and writes
+    touchdowns, at a stall (run.stall_s without a true step, report.py), or `stand_after_s`
+    after the node's WalkState reports it stands again after walking (phase stand: with
+    step_index >= steps the walk is finished, with fewer it stopped short).
+    Also published per tick: `imu` (sensor_msgs/Imu at base_link, seeded noise and bias),
+    with model error foot_pressure drop-outs and delay (_make_sensor_msgs). Stops the node (SIGTERM, bounded, then SIGKILL) and writes
     the report (everything run_open_loop.py reports, plus "node", "protocol", "plan_summary").
 
 QoS: /clock RELIABLE keep last 1 (a reliable writer also matches best-effort readers);
