@@ -29,12 +29,15 @@ Definitions (also written into the report under "definitions"):
     loads again without a new touchdown (in the air < min_air_s) the hold starts over on the
     same touchdown (its "bounces" count goes up); if a new touchdown follows, the first is
     rejected as a bounce. A re-landing on the old place is rejected as "not a step". Each step
-    gives its supported_fraction (below) at the moment it was confirmed. (steps_completed above
+    gives its supported_fraction (below) at the moment it was confirmed and the largest and
+    median supported_fraction from its loading until that foot lifted off again. (steps_completed above
     counts touchdowns, bounces included.)
   - cop margin of a loaded sole (per sensor sample, sole frame): the supported region is the
-    convex hull of that sole's contact points that carry at least truth.cop_force_fraction of
-    its normal force (the part of the sole that the ground actually holds up: on a block edge
-    only the part on the block); margin = distance from the sole's true contact CoP (normal-
+    convex hull of that sole's contact points with the ground (MuJoCo's contacts of the sole
+    box: points where the sole touches or penetrates the true ground surface; with
+    truth.cop_force_fraction > 0 only those carrying at least that share of the sole's normal
+    force): the part of the sole that the ground is actually under (on a block edge only the
+    part on the block; a sole rolled onto one edge, only that edge); margin = distance from the sole's true contact CoP (normal-
     force-weighted mean of its contact points) to that hull's boundary. It is >= 0 by
     construction (a CoP is inside the hull of the points it averages) and reaches 0 when the
     sole pivots about an edge of what supports it (or when fewer than 3 points carry load: a
@@ -227,7 +230,7 @@ class Recorder:
         self.steps.append({"foot": s, "t_contact_s": ev["t_contact"], "t_loaded_s": ev["t_loaded"],
                            "t_confirmed_s": t0, "sole_xy_m": xy, "sole_z_m": float(p[2]),
                            "travel_m": travel, "bounces": pend["bounces"],
-                           "vz_mps": ev["vz"], "supported_fraction": area,
+                           "vz_mps": ev["vz"], "supported_fraction_at_confirm": area,
                            "touchdown_index": self.events.index(ev)})
         self._rest[s] = xy
         self._pending[s] = None
@@ -239,8 +242,11 @@ class Recorder:
         pts = c.points
         if not pts or not c.normal_force > 0:
             return math.nan, math.nan, 0.0
-        thr = self.cop_frac * c.normal_force
-        carrying = [(u, v) for u, v, fn in pts if fn >= thr]
+        if self.cop_frac > 0:
+            thr = self.cop_frac * c.normal_force
+            carrying = [(u, v) for u, v, fn in pts if fn >= thr]
+        else:
+            carrying = [(u, v) for u, v, _ in pts]
         cop = (float(c.cop_sole[0]), float(c.cop_sole[1]))
         rect_margin = geometry.signed_distance(cop, self._rect[s])
         hull = geometry.convex_hull(carrying) if carrying else np.zeros((0, 2))
@@ -457,6 +463,17 @@ def truth(sim, a, t_end, extra) -> dict:
     if sim.scenario.stop_after_steps is not None:
         required = min(required, sim.scenario.stop_after_steps)
     steps = [s for s in rec.steps if not (sim.fell and s["t_contact_s"] > sim.fall_time)]
+    # how much of the sole the ground held up while the foot carried load after each step:
+    # from its loading until it lifted off again (or the run ended / the fall)
+    for ev in steps:
+        side = ev["foot"]
+        lt = np.asarray(rec.sole_loaded_t[side])
+        nxt = [x["t"] for x in rec.liftoffs if x["foot"] == side and x["t"] > ev["t_confirmed_s"]]
+        t1 = min(nxt[0] if nxt else t_end, t_end)
+        sel = (lt >= ev["t_loaded_s"] - 1e-9) & (lt <= t1 + 1e-9) if len(lt) else np.zeros(0, bool)
+        area = np.asarray(rec.sole_area[side])[sel] if len(lt) else np.zeros(0)
+        ev["supported_fraction_max"] = _f(np.max(area)) if len(area) else None
+        ev["supported_fraction_median"] = _f(np.median(area)) if len(area) else None
     out = {"ending": ending(sim, len(steps), required, extra.get("completed")),
            "steps": len(steps), "steps_required": required,
            "step_events": steps, "rejected_touchdowns": rec.rejected,

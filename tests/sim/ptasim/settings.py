@@ -123,9 +123,12 @@ TRUTH = {
     # ... and it landed at least this far (xy) from where that foot last rested (the start, or
     # its previous step): a foot that bounces back onto its old place has not stepped.
     "step_min_travel_m": 0.02,
-    # Contact points that carry at least this share of their sole's normal force span the
-    # sole's supported region (the convex hull of its force-carrying contact points).
-    "cop_force_fraction": 0.01,
+    # The sole's supported region is the convex hull of its contact points with the ground; with
+    # a value > 0 only of those that carry at least this share of the sole's normal force.
+    # 0: every contact point (MuJoCo makes one only where the sole touches the true surface, so
+    # a foot flat on the floor is supported over its whole sole even while its CoP sits near one
+    # edge and the far corners carry almost nothing; 0.01 made such a foot look edge-loaded).
+    "cop_force_fraction": 0.0,
     # A loaded sole's CoP closer than this to the edge of its supported region counts as
     # edge-loaded (tipping about that edge, or about to).
     "edge_margin_m": 0.005,

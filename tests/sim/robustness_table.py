@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Markdown tables of run_batch summaries (the README's "Robustness batches" figures):
+
+  robustness_table.py docs/robustness/before/*.json [--plot push_survival.png]
+
+Terrain / model-error summaries give one row each (success rate with n, endings, medians and
+maxima of the ground truth); push summaries (label push-DIRECTION-IMPULSE) give the survival
+table per direction and level, split by the support state at the push. --plot draws survival
+against impulse per direction (matplotlib)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def fmt(x, f=".2f"):
+    return "-" if x is None else format(x, f)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("summaries", nargs="+")
+    ap.add_argument("--plot")
+    args = ap.parse_args(argv)
+    fams, pushes = [], {}
+    for p in args.summaries:
+        d = json.loads(Path(p).read_text())
+        lab = d["label"]
+        if lab.startswith("push-"):
+            _, direction, level = lab.split("-")
+            pushes.setdefault(direction, {})[float(level)] = d
+        else:
+            fams.append(d)
+    if fams:
+        print("| family | n | crossed | fell | stalled | stopped short | true steps median (min) | "
+              "peak tilt median (max), deg | abs yaw drift median (max), rad | abs lateral drift median (max), cm | "
+              "single-support CoP margin, run min: median (min), mm | touchdown speed, run median: median (max), cm/s | wall |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        for d in fams:
+            s = d["summary"]
+            e = s["endings"]
+            n = s["completed"]
+            lat = s["lateral_drift_m"]
+            print(f"| `{d['label']}` | {n} | **{e['crossed']} ({100 * e['crossed'] / n:.0f} %)** | "
+                  f"{e['fell']} | {e['stalled']} | {e['stopped_short']} | "
+                  f"{fmt(s['steps']['median'], '.0f')} ({fmt(s['steps']['min'], '.0f')}) | "
+                  f"{fmt(s['peak_tilt_deg']['median'], '.1f')} ({fmt(s['peak_tilt_deg']['max'], '.1f')}) | "
+                  f"{fmt(s['yaw_drift_rad']['median'])} ({fmt(s['yaw_drift_rad']['max'])}) | "
+                  f"{fmt(lat['median'] and lat['median'] * 100, '.1f')} ({fmt(lat['max'] and lat['max'] * 100, '.1f')}) | "
+                  f"{fmt(s['ss_cop_margin_min_mm']['median'], '.1f')} ({fmt(s['ss_cop_margin_min_mm']['min'], '.1f')}) | "
+                  f"{fmt(s['touchdown_speed_median_cms']['median'])} ({fmt(s['touchdown_speed_median_cms']['max'])}) | "
+                  f"{d['wall_s'] / 60:.0f} min |"
+                  + (" node_failed " + str(e["node_failed"]) if e["node_failed"] else ""))
+    if pushes:
+        levels = sorted({lv for v in pushes.values() for lv in v})
+        print()
+        print("| direction | " + " | ".join(f"{lv:.1f} N s" for lv in levels) + " |")
+        print("|---" * (len(levels) + 1) + "|")
+        for direction in ("forward", "backward", "left", "right"):
+            if direction not in pushes:
+                continue
+            cells = []
+            for lv in levels:
+                d = pushes[direction].get(lv)
+                if d is None:
+                    cells.append("-")
+                    continue
+                ps = d["summary"].get("push_survival", {})
+                a = ps.get("all", {"n": 0, "survived": 0})
+                sg = ps.get("single support", {"n": 0, "survived": 0})
+                db = ps.get("double support", {"n": 0, "survived": 0})
+                cells.append(f"**{a['survived']}/{a['n']}** (single {sg['survived']}/{sg['n']}, "
+                             f"double {db['survived']}/{db['n']})")
+            print(f"| {direction} | " + " | ".join(cells) + " |")
+        if args.plot:
+            import matplotlib
+            matplotlib.use("Agg")
+            import matplotlib.pyplot as plt
+            fig, ax = plt.subplots(figsize=(5.5, 3.6), dpi=110)
+            for direction, v in sorted(pushes.items()):
+                xs = sorted(v)
+                ys = [100 * v[x]["summary"]["push_survival"]["all"]["rate"] for x in xs]
+                ns = [v[x]["summary"]["push_survival"]["all"]["n"] for x in xs]
+                ax.plot(xs, ys, marker="o", label=f"{direction} (n = {min(ns)}-{max(ns)} per point)")
+            ax.set_xlabel("impulse on base_link over 0.1 s, N s")
+            ax.set_ylabel("survived (no fall), %")
+            ax.set_ylim(-5, 105)
+            ax.grid(alpha=0.3)
+            ax.set_title("push at a uniformly random time over steps 2-3, flat, before", fontsize=9)
+            ax.legend(fontsize=7)
+            fig.tight_layout()
+            fig.savefig(args.plot)
+            print(f"\nplot: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
