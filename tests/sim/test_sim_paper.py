@@ -60,6 +60,9 @@ def assert_walked_to_the_end(rep: dict, steps: int):
     assert rep["fall_time_s"] is None
     assert rep["first_nonfoot_ground_contact_s"] is None  # only the soles touched the ground
     assert rep["stopped_reason"] == "walk finished"
+    # the ground truth (report.py) agrees: every step a real one, no bounce among them
+    truth = rep["truth"]
+    assert truth["ending"] == "crossed" and truth["steps"] == steps, truth["rejected_touchdowns"]
     node = rep["node"]
     assert node["steps_begun"] == steps and node["final_phase"] == "stand"
     assert node["states_missing"] == 0 and node["sensors_live_fraction"] == 1.0

@@ -39,8 +39,9 @@ Definitions (also written into the report under "definitions"):
     force): the part of the sole that the ground is actually under (on a block edge only the
     part on the block; a sole rolled onto one edge, only that edge); margin = distance from the sole's true contact CoP (normal-
     force-weighted mean of its contact points) to that hull's boundary. It is >= 0 by
-    construction (a CoP is inside the hull of the points it averages) and reaches 0 when the
-    sole pivots about an edge of what supports it (or when fewer than 3 points carry load: a
+    construction (a CoP is inside the hull of the points it averages; a few micrometres below
+    0 where a contact normal leans away from the sole's axis, e.g. on a block's rounded edge)
+    and reaches 0 when the sole pivots about an edge of what supports it (or when fewer than 3 points carry load: a
     point or a line of support); edge_loaded_fraction = share of the loaded samples with margin
     < truth.edge_margin_m. rect_margin: the same CoP against the sole rectangle (may be < 0 by
     the contact skin). supported_fraction: hull area / sole rectangle area. Single support:
