@@ -134,6 +134,13 @@ def summarise(rows: list[dict]) -> dict:
                         ("touchdown_speed_median_cms", False), ("forward_progress_m", False)):
         med, mx = _med_max(done, key, absval)
         s[key] = {"median": med, "max": mx, "min": _min(done, key) if not absval else None}
+    crossed = [r for r in done if r["ending"] == "crossed"]
+    s["crossed_runs"] = {}
+    for key, absval in (("peak_tilt_deg", False), ("yaw_drift_rad", True), ("lateral_drift_m", True)):
+        med, mx = _med_max(crossed, key, absval)
+        s["crossed_runs"][key] = {"median": med, "max": mx}
+    fell = [r for r in done if r["ending"] == "fell"]
+    s["fall_time_s"] = {"median": _med_max(fell, "fall_time_s")[0], "min": _min(fell, "fall_time_s")}
     pushes = [(p, r) for r in done for p in r.get("pushes", []) if p.get("applied")]
     if pushes:
         by = {}
@@ -168,6 +175,13 @@ def table(family: str, s: dict, wall: float) -> str:
     for k, label in names.items():
         v = s[k]
         lines.append(f"  {label:<42} {f(v['median'], '9.3f')} {f(v['max'], '9.3f')} {f(v['min'], '9.3f')}")
+    c = s["crossed_runs"]
+    lines.append(f"  {'crossed runs only: peak trunk tilt, deg':<42} {f(c['peak_tilt_deg']['median'], '9.3f')} "
+                 f"{f(c['peak_tilt_deg']['max'], '9.3f')}")
+    lines.append(f"  {'crossed runs only: |yaw drift|, rad':<42} {f(c['yaw_drift_rad']['median'], '9.3f')} "
+                 f"{f(c['yaw_drift_rad']['max'], '9.3f')}")
+    lines.append(f"  {'crossed runs only: |lateral drift|, m':<42} {f(c['lateral_drift_m']['median'], '9.3f')} "
+                 f"{f(c['lateral_drift_m']['max'], '9.3f')}")
     if "push_survival" in s:
         lines.append("  push survival (no fall):")
         for k, v in sorted(s["push_survival"].items()):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
 from pathlib import Path
 
@@ -35,25 +36,35 @@ def main(argv=None) -> int:
         else:
             fams.append(d)
     if fams:
-        print("| family | n | crossed | fell | stalled | stopped short | true steps median (min) | "
-              "peak tilt median (max), deg | abs yaw drift median (max), rad | abs lateral drift median (max), cm | "
-              "single-support CoP margin, run min: median (min), mm | touchdown speed, run median: median (max), cm/s | wall |")
-        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+        print("| family | n | crossed | fell | stalled | stopped short | true steps: median (min) | "
+              "fall time: median (min), s | crossed runs: peak tilt median (max), deg | "
+              "crossed runs: abs yaw drift median (max), rad | crossed runs: abs lateral drift median (max), cm | "
+              "single-support edge-loaded share: median (max), % | touchdown speed, run median: median (max), cm/s | "
+              "wall (2 jobs) |")
+        print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
         for d in fams:
-            s = d["summary"]
-            e = s["endings"]
-            n = s["completed"]
-            lat = s["lateral_drift_m"]
+            rows = [r for r in d["rows"] if r["ending"] != "node_failed"]
+            e = {k: sum(1 for r in d["rows"] if r["ending"] == k)
+                 for k in ("crossed", "fell", "stalled", "stopped_short", "node_failed")}
+            n = len(rows)
+            crossed = [r for r in rows if r["ending"] == "crossed"]
+            fell = [r for r in rows if r["ending"] == "fell"]
+
+            def mm(rs, k, absval=False, scale=1.0, f1=".1f", lo=False):
+                v = [r[k] for r in rs if r.get(k) is not None]
+                if absval:
+                    v = [abs(x) for x in v]
+                if not v:
+                    return "-"
+                v = [x * scale for x in v]
+                return f"{statistics.median(v):{f1}} ({(min(v) if lo else max(v)):{f1}})"
             print(f"| `{d['label']}` | {n} | **{e['crossed']} ({100 * e['crossed'] / n:.0f} %)** | "
-                  f"{e['fell']} | {e['stalled']} | {e['stopped_short']} | "
-                  f"{fmt(s['steps']['median'], '.0f')} ({fmt(s['steps']['min'], '.0f')}) | "
-                  f"{fmt(s['peak_tilt_deg']['median'], '.1f')} ({fmt(s['peak_tilt_deg']['max'], '.1f')}) | "
-                  f"{fmt(s['yaw_drift_rad']['median'])} ({fmt(s['yaw_drift_rad']['max'])}) | "
-                  f"{fmt(lat['median'] and lat['median'] * 100, '.1f')} ({fmt(lat['max'] and lat['max'] * 100, '.1f')}) | "
-                  f"{fmt(s['ss_cop_margin_min_mm']['median'], '.1f')} ({fmt(s['ss_cop_margin_min_mm']['min'], '.1f')}) | "
-                  f"{fmt(s['touchdown_speed_median_cms']['median'])} ({fmt(s['touchdown_speed_median_cms']['max'])}) | "
-                  f"{d['wall_s'] / 60:.0f} min |"
-                  + (" node_failed " + str(e["node_failed"]) if e["node_failed"] else ""))
+                  f"{e['fell']} | {e['stalled']} | {e['stopped_short']} | {mm(rows, 'steps', f1='.0f', lo=True)} | "
+                  f"{mm(fell, 'fall_time_s', lo=True)} | {mm(crossed, 'peak_tilt_deg')} | "
+                  f"{mm(crossed, 'yaw_drift_rad', True, f1='.2f')} | "
+                  f"{mm(crossed, 'lateral_drift_m', True, 100.0)} | {mm(rows, 'ss_edge_loaded_pct', f1='.0f')} | "
+                  f"{mm(rows, 'touchdown_speed_median_cms', f1='.2f')} | {d['wall_s'] / 60:.1f} min |"
+                  + (f" node_failed {e['node_failed']} |" if e["node_failed"] else ""))
     if pushes:
         levels = sorted({lv for v in pushes.values() for lv in v})
         print()
