@@ -10,8 +10,13 @@ approximation) that lies over a raised terrain box (top >= 3 mm; ramps left out)
 report's terrain and the sole position at the contact; how many touchdowns of the run landed
 across a block edge (foothold 10-90 %); and the number of
 touchdowns with more horizontal than vertical speed at contact (the sole hit something while
-moving forward: a toe or heel stub, or a slide). Pushes: support state and node phase at the
-push. Heuristics for reading a batch, not ground truth: the report's "truth" is that.
+moving forward: a toe or heel stub, or a slide). The node's own last touchdown message before
+the end (from its log: "touched down early, X s into the swing: higher ground" / "late ...
+lower ground"), with X against the earliest the node accepts a touchdown
+(contact.min_swing_fraction x Ts): an early touchdown reported exactly at that minimum means
+the swing sole was already in contact before it (a toe or heel on a block's face or corner, or
+dragging), which the node then took as higher ground. Pushes: support state and node phase at
+the push. Heuristics for reading a batch, not ground truth: the report's "truth" is that.
 """
 
 from __future__ import annotations
@@ -55,6 +60,27 @@ def foothold(xy, yaw, terrain) -> float | None:
     return float(np.mean(height >= 0.003 - 1e-9))
 
 
+def node_touchdowns(rep: dict) -> list[dict]:
+    """The node's touchdown messages (sim time, foot, early/late, seconds into the swing)."""
+    path = (rep.get("run_info") or {}).get("node_stderr")
+    if not path or not Path(path).exists():
+        return []
+    out = []
+    for line in Path(path).read_text().splitlines():
+        if "touched down" not in line or "[pta_walker]" not in line:
+            continue
+        try:
+            t = float(line.split("] [", 1)[1].split("]", 1)[0])
+            msg = line.split("[pta_walker]: ", 1)[1]
+            foot = msg.split(" ", 1)[0]
+            kind = "early" if "early" in msg else ("late" if "late" in msg else "?")
+            into = float(msg.split(", ", 1)[1].split(" s into", 1)[0])
+        except (IndexError, ValueError):
+            continue
+        out.append({"t": t, "foot": foot, "kind": kind, "into_swing_s": into})
+    return out
+
+
 def describe(rep: dict) -> dict:
     t = rep["truth"]
     end = rep["fall_time_s"] if rep["fell"] else rep["sim_time_s"]
@@ -75,6 +101,14 @@ def describe(rep: dict) -> dict:
         out["last"] = {"foot": last["foot"], "before_end_s": end - last["t_contact_s"],
                        "z_mm": last["sole_z_m"] * 1000, "vz_cms": -last["vz_mps"] * 100,
                        "vh_cms": h * 100, "foothold": holds[tds.index(last)]}
+    params = rep.get("node_parameters", {})
+    ts = params.get("gait.single_support_duration", 2.0)
+    frac = params.get("contact.min_swing_fraction", 0.6)
+    node_td = [x for x in node_touchdowns(rep) if x["t"] <= end]
+    if node_td:
+        x = node_td[-1]
+        out["node_last"] = dict(x, before_end_s=end - x["t"],
+                                at_min_fraction=abs(x["into_swing_s"] - frac * ts) < 0.006)
     if rep.get("pushes"):
         out["pushes"] = [{k: p.get(k) for k in ("impulse_ns", "direction", "support", "node_phase",
                                                "lateral_toward", "single_support_elapsed_s",
@@ -106,6 +140,11 @@ def main(argv=None) -> int:
                 line += (f" | last touchdown {L['foot']} {L['before_end_s']:.2f} s before, z "
                          f"{L['z_mm']:.1f} mm, v_z {L['vz_cms']:.1f} / v_h {L['vh_cms']:.1f} cm/s, "
                          f"on a block {fh}")
+            if "node_last" in x and x["ending"] != "crossed":
+                L = x["node_last"]
+                line += (f" | node: {L['foot']} {L['kind']} {L['into_swing_s']:.3f} s into the swing"
+                         + (" (= the minimum: in contact before)" if L["at_min_fraction"] and L["kind"] == "early" else "")
+                         + f", {L['before_end_s']:.2f} s before the end")
             for p in x.get("pushes", []):
                 line += (f" | push {p['impulse_ns']} {p['direction']} in {p['support']} "
                          f"(node {p['node_phase']}"
