@@ -418,6 +418,8 @@ def build_report(sim, extra: dict) -> dict:
         "sensor_settings": sim.cfg["sensors"],
         "contact_state_settings": sim.cfg["contact_state"],
         "fall_settings": sim.cfg["fall"],
+        "truth_settings": sim.cfg["truth"],
+        "imu_settings": sim.cfg["imu"],
         "collision_exclusions": [list(p) for p in sm.excluded_pairs],
         "terrain": sm.terrain,
         "node_parameters": sim.scenario.node_parameters,
