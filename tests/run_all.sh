@@ -6,7 +6,9 @@
 #                     or the Python interpreter changes; stamp .venv/.pta_requirements.stamp)
 #   3. msgs           builds and installs msg/ (pta_walker_msgs) into the venv prefix, build dir
 #                     target/msg_build (rebuilt when msg/ or the venv changes; stamp
-#                     .venv/.pta_msgs.stamp)
+#                     .venv/.pta_msgs.stamp); likewise tests/interfaces/{tf2_msgs,nav_msgs,
+#                     visualization_msgs} (the standard messages without a wheel; build dirs
+#                     target/interfaces_build/<pkg>, stamps .venv/.pta_iface_<pkg>.stamp)
 #   4. cargo build    cargo build --release --workspace --all-targets
 #   5. cargo test     cargo test --release --workspace (every crate; reuses the build of stage 4)
 #   5b. fuzz          fuzz/run --all --seconds N: builds the libFuzzer targets of fuzz/ (their own
@@ -154,46 +156,72 @@ wheel_lib_path() {
   echo "$out"
 }
 
-msgs_import_ok() {
-  # Deliberately with no ROS variables set: installing into the venv prefix needs none.
+# import_ok PY: runs the Python statement with the venv's Python and no ROS variables set
+# (installing into the venv prefix means none are needed).
+import_ok() {
   (cd /tmp && env -u LD_LIBRARY_PATH -u AMENT_PREFIX_PATH -u _ROS_WHEELS_BOOTSTRAP_COMPLETE \
-    "$VENV/bin/python" -c 'from pta_walker_msgs.msg import FootPressure, WalkState; from rclpy.serialization import serialize_message; serialize_message(FootPressure()); serialize_message(WalkState())') \
-    >/dev/null 2>&1
+    "$VENV/bin/python" -c "$1") >/dev/null 2>&1
 }
 
-stage_msgs() {
-  local stamp_file="$VENV/.pta_msgs.stamp" want have=""
+# build_interface_package NAME SRC BUILD STAMP CHECK [EXTRA_FILE...]: builds the ROS 2 interface
+# package at SRC with plain cmake in BUILD and installs it into the venv prefix, unless STAMP
+# (hash of every file of SRC and the EXTRA_FILEs, the venv stamp, cmake's version) matches and
+# the Python statement CHECK works.
+build_interface_package() {
+  local name=$1 src=$2 build=$3 stamp_file=$4 check=$5 want have=""
+  shift 5
   want="$( { echo "recipe $MSG_RECIPE"; cat "$VENV/.pta_requirements.stamp"; cmake --version | head -n1;
-             cd "$MSG_SRC" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 sha256sum; } | sha256_of_stdin)"
+             (cd "$src" && find . -type f -print0 | LC_ALL=C sort -z | xargs -0 sha256sum);
+             for f in "$@"; do sha256sum "$f"; done; } | sha256_of_stdin)"
   [[ -f $stamp_file ]] && have="$(cat "$stamp_file")"
-  if [[ $have == "$want" ]] && msgs_import_ok; then
-    echo "pta_walker_msgs up to date (installed in $VENV)"
+  if [[ $have == "$want" ]] && import_ok "$check"; then
+    echo "$name up to date (installed in $VENV)"
     return
   fi
-  echo "building pta_walker_msgs from msg/ into $VENV (build dir target/msg_build)"
-  rm -rf "$MSG_BUILD" "$stamp_file"
-  mkdir -p "$MSG_BUILD"
-  local ldp log="$MSG_BUILD/build.log"
+  echo "building $name from ${src#"$ROOT"/} into $VENV (build dir ${build#"$ROOT"/})"
+  rm -rf "$build" "$stamp_file"
+  mkdir -p "$build"
+  local ldp log="$build/build.log"
   ldp="$(wheel_lib_path)${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
   if ! (
       export AMENT_PREFIX_PATH="$VENV" _ROS_WHEELS_BOOTSTRAP_COMPLETE=1 LD_LIBRARY_PATH="$ldp"
       set -x
-      cmake -S "$MSG_SRC" -B "$MSG_BUILD" \
+      cmake -S "$src" -B "$build" \
         -DCMAKE_BUILD_TYPE=Release \
         -DCMAKE_PREFIX_PATH="$VENV" \
         -DCMAKE_INSTALL_PREFIX="$VENV" \
         -DPython3_EXECUTABLE="$VENV/bin/python3" \
         -DBUILD_TESTING=OFF
-      cmake --build "$MSG_BUILD" -j "$(nproc)"
-      cmake --install "$MSG_BUILD"
+      cmake --build "$build" -j "$(nproc)"
+      cmake --install "$build"
     ) >"$log" 2>&1; then
     tail -n 150 "$log" >&2
-    die "building pta_walker_msgs failed (full log: $log)"
+    die "building $name failed (full log: $log)"
   fi
-  grep -E '^-- pta_walker_msgs:' "$log" || true
-  msgs_import_ok || die "pta_walker_msgs was built but 'import pta_walker_msgs.msg' fails in the venv"
+  grep -E "^-- $name:" "$log" || true
+  import_ok "$check" || die "$name was built but '$check' fails in the venv"
   echo "$want" > "$stamp_file"
-  echo "installed pta_walker_msgs (log: $log)"
+  echo "installed $name (log: $log)"
+}
+
+# The standard interface packages the node publishes that have no Python wheel here: the subset
+# of each that the node uses, from tests/interfaces/<pkg>/msg (see tests/README.md).
+EXTRA_INTERFACES=(tf2_msgs nav_msgs visualization_msgs)
+declare -A EXTRA_INTERFACE_CHECK=(
+  [tf2_msgs]="from tf2_msgs.msg import TFMessage; from rclpy.serialization import serialize_message; serialize_message(TFMessage())"
+  [nav_msgs]="from nav_msgs.msg import Odometry; from rclpy.serialization import serialize_message; serialize_message(Odometry())"
+  [visualization_msgs]="from visualization_msgs.msg import MarkerArray, Marker; from rclpy.serialization import serialize_message; serialize_message(MarkerArray(markers=[Marker()]))"
+)
+
+stage_msgs() {
+  build_interface_package pta_walker_msgs "$MSG_SRC" "$MSG_BUILD" "$VENV/.pta_msgs.stamp" \
+    'from pta_walker_msgs.msg import FootPressure, WalkState; from rclpy.serialization import serialize_message; serialize_message(FootPressure()); serialize_message(WalkState())'
+  local pkg
+  for pkg in "${EXTRA_INTERFACES[@]}"; do
+    build_interface_package "$pkg" "$ROOT/tests/interfaces/$pkg" "$ROOT/target/interfaces_build/$pkg" \
+      "$VENV/.pta_iface_$pkg.stamp" "${EXTRA_INTERFACE_CHECK[$pkg]}" \
+      "$ROOT/tests/interfaces/fix_wheel_py_includes.cmake"
+  done
 }
 
 CARGO_LOCKED=()
