@@ -19,6 +19,8 @@ pta_walker:
       right_frames: [r_fsr_toe_left, r_fsr_toe_right, r_fsr_heel]
       timeout: 0.1                  # s without data -> open loop
       min_force: 0.05               # N, lighter sensors are left out of the CoP
+      force_input: foot_pressure    # or wrench: geometry_msgs/WrenchStamped on foot_wrench/left|right
+      wrench_height: 0.0            # m, F/T sensor origin above the sole centre (axes as the sole's)
     control:
       rate_hz: 200.0                # control ticks per second (10 .. 1000)
       window_points: 20             # JointTrajectory points per tick, 1/rate_hz apart
@@ -67,6 +69,15 @@ pta_walker:
       max_lateral_step: 0.015       # m (wider lateral steps cannot keep the ZMP inside)
       walk_on_start: false          # true: walk with gait.step_length without cmd_vel
       steps: 0                      # with walk_on_start: stop after this many steps (0: never)
+    # Legged odometry (stance foot held fixed + FK of the joints): odom_frame -> base_frame on
+    # /tf and nav_msgs/Odometry on odom. Off for a robot with its own estimator.
+    odometry:
+      enabled: true
+      odom_frame: odom              # REP 105
+      base_frame: base_link         # the URDF's root link, so robot_state_publisher's frames hang under it
+      sole_target_frames: false     # true: the planned soles as l_sole_target / r_sole_target
+    markers:
+      rate_hz: 5.0                  # ~/markers (MarkerArray) per second; 0: off
     record_path: ""                 # rosbag2 MCAP recording of all topics; empty: off
     realtime:
       priority: 0                   # SCHED_FIFO 1-99 for the control loop, memory locked; 0: off

@@ -20,8 +20,9 @@ use ros_args::{LogSeverity, ParamValue};
 
 /// The parameter groups this node owns: an override in one of them that names no parameter
 /// is a typo and stops start-up (rclcpp would only warn).
-pub const GROUPS: [&str; 8] = [
-    "robot", "sensors", "control", "gait", "contact", "feedback", "servo", "command",
+pub const GROUPS: [&str; 10] = [
+    "robot", "sensors", "control", "gait", "contact", "feedback", "servo", "command", "odometry",
+    "markers",
 ];
 
 /// The declared parameters, from the descriptor table, with the bundled values as defaults.

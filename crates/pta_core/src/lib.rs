@@ -21,16 +21,18 @@ extern crate self as pta_core;
 mod config;
 mod frames;
 mod gait;
+mod odometry;
 mod robot;
 #[cfg(test)]
 mod testing;
 mod walker;
+mod wrench;
 mod zmp;
 
 pub use config::{
     descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor,
-    FeedbackParams, GaitParams, Params, RobotParams, SensorParams, ServoParams, Value, ValueKind,
-    DESCRIPTORS, MAX_SENSORS,
+    FeedbackParams, GaitParams, MarkerParams, OdometryParams, Params, RobotParams, SensorParams,
+    ServoParams, Value, ValueKind, DESCRIPTORS, MAX_SENSORS,
 };
 pub use frames::{
     Base, Motion, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY,
@@ -38,6 +40,7 @@ pub use frames::{
 pub use gait::hermite::{Cubic, Sample};
 pub use gait::planner::{self, StepCommand, StepStart};
 pub use gait::trajectory::{CartesianTargets, Phase, PhaseKind, Traj3};
+pub use odometry::{BasePose, CovarianceModel, LeggedOdometry, OdometryEstimate};
 pub use robot::{
     check_limits, BodyError, JointInfo, JointTargets, Kinematics, Leg, LegGeometry, LegIkError,
     LegJoints, LimitError, LinkFrame, ModelError, PlanningLimits, RobotModel, SoleRect,
@@ -50,4 +53,5 @@ pub use walker::timeline::{Scheduled, Timeline};
 pub use walker::{
     check_params, Contact, Counters, Event, PressureReject, Setpoint, Status, Touchdown, Walker,
 };
+pub use wrench::{forces_for_cop, wrench_cop, WrenchReject};
 pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, MAX_VERTICES};

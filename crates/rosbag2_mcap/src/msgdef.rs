@@ -44,11 +44,29 @@ pub const BUILTIN_DEFINITIONS: &[MsgDefinition] = &[
     std_def!("diagnostic_msgs", "KeyValue"),
     std_def!("rosgraph_msgs", "Clock"),
     std_def!("sensor_msgs", "JointState"),
+    std_def!("sensor_msgs", "CompressedImage"),
+    std_def!("std_msgs", "String"),
+    std_def!("std_msgs", "ColorRGBA"),
+    std_def!("geometry_msgs", "Quaternion"),
+    std_def!("geometry_msgs", "Pose"),
+    std_def!("geometry_msgs", "Transform"),
+    std_def!("geometry_msgs", "TransformStamped"),
+    std_def!("geometry_msgs", "PoseWithCovariance"),
+    std_def!("geometry_msgs", "TwistWithCovariance"),
+    std_def!("geometry_msgs", "Wrench"),
+    std_def!("geometry_msgs", "WrenchStamped"),
+    std_def!("tf2_msgs", "TFMessage"),
+    std_def!("nav_msgs", "Odometry"),
+    std_def!("visualization_msgs", "UVCoordinate"),
+    std_def!("visualization_msgs", "MeshFile"),
+    std_def!("visualization_msgs", "Marker"),
+    std_def!("visualization_msgs", "MarkerArray"),
 ];
 
 /// Where the standard definitions came from (see `interfaces/README.md`).
 pub const DEFINITIONS_SOURCE: &str = "ROS 2 Kilted interface packages: builtin_interfaces 2.3.0, \
-     rosgraph_msgs 2.3.0, std_msgs/geometry_msgs/trajectory_msgs/diagnostic_msgs/sensor_msgs 5.5.1";
+     rosgraph_msgs 2.3.0, std_msgs/geometry_msgs/trajectory_msgs/diagnostic_msgs/sensor_msgs 5.5.1; \
+     the fields of tf2_msgs, nav_msgs, visualization_msgs (Kilted) without their comments";
 
 /// A name split into package, namespace (`msg`) and type.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord)]

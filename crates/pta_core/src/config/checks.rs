@@ -64,6 +64,41 @@ impl Params {
                 ),
             ));
         }
+        if !Self::FORCE_INPUTS.contains(&self.sensors.force_input.as_str()) {
+            return Err(ConfigError::new(
+                "sensors.force_input",
+                format!(
+                    "{:?} is not one of {}",
+                    self.sensors.force_input,
+                    Self::FORCE_INPUTS.join(", ")
+                ),
+            ));
+        }
+        let o = &self.odometry;
+        for (name, frame) in [
+            ("odometry.odom_frame", &o.odom_frame),
+            ("odometry.base_frame", &o.base_frame),
+        ] {
+            let ok = !frame.is_empty()
+                && !frame.starts_with('/')
+                && frame
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '/');
+            if !ok {
+                return Err(ConfigError::new(
+                    name,
+                    format!(
+                        "{frame:?} is not a tf2 frame name (letters, digits, _ and /, no leading /)"
+                    ),
+                ));
+            }
+        }
+        if o.odom_frame == o.base_frame {
+            return Err(ConfigError::new(
+                "odometry.base_frame",
+                format!("{:?} is also odometry.odom_frame", o.base_frame),
+            ));
+        }
         let window = f64::from(self.control.window_points) / self.control.rate_hz;
         if window > 2.0 {
             return Err(ConfigError::new(
@@ -96,6 +131,8 @@ impl Params {
                 right_frames: vec![],
                 timeout: 0.1,
                 min_force: 0.05,
+                force_input: s("foot_pressure"),
+                wrench_height: 0.0,
             },
             control: ControlParams {
                 rate_hz: 200.0,
@@ -142,8 +179,18 @@ impl Params {
                 walk_on_start: false,
                 steps: 0,
             },
+            odometry: OdometryParams {
+                enabled: true,
+                odom_frame: s("odom"),
+                base_frame: s("base_link"),
+                sole_target_frames: false,
+            },
+            markers: MarkerParams { rate_hz: 5.0 },
         }
     }
+
+    /// The values of `sensors.force_input`.
+    pub const FORCE_INPUTS: [&'static str; 2] = ["foot_pressure", "wrench"];
 
     /// Ts + Td.
     pub fn step_period(&self) -> f64 {

@@ -88,6 +88,10 @@ param_table! {
      "foot pressure older than this [s] turns the walker open loop"),
     ("sensors.min_force", [sensors.min_force], f64, r(0.0, 100.0), false,
      "sensor forces below this [N] are left out of the centre of pressure"),
+    ("sensors.force_input", [sensors.force_input], String, None, true,
+     "sole forces from foot_pressure (FootPressure, one force per sensor frame) or wrench (geometry_msgs/WrenchStamped on foot_wrench/left and foot_wrench/right)"),
+    ("sensors.wrench_height", [sensors.wrench_height], f64, r(0.0, 0.5), false,
+     "with sensors.force_input wrench: height of the force/torque sensor's origin above the middle of the sole [m] (its axes parallel to the sole frame)"),
     ("control.rate_hz", [control.rate_hz], f64, r(10.0, 1000.0), false,
      "control loop rate [Hz]; one JointTrajectory window per tick"),
     ("control.window_points", [control.window_points], u32, r(1.0, 200.0), false,
@@ -158,6 +162,16 @@ param_table! {
      "start walking with gait.step_length without waiting for cmd_vel"),
     ("command.steps", [command.steps], u32, r(0.0, 1.0e9), false,
      "with walk_on_start: stop after this many steps (0: keep walking)"),
+    ("odometry.enabled", [odometry.enabled], bool, None, true,
+     "publish legged odometry (odom_frame -> base_frame on /tf, nav_msgs/Odometry on odom); false for a robot with its own estimator"),
+    ("odometry.odom_frame", [odometry.odom_frame], String, None, true,
+     "REP 105 odometry frame: fixed at the start pose, on the ground"),
+    ("odometry.base_frame", [odometry.base_frame], String, None, true,
+     "REP 105 robot frame the odometry moves (the URDF's root link for robot_state_publisher)"),
+    ("odometry.sole_target_frames", [odometry.sole_target_frames], bool, None, true,
+     "also publish the walker's planned sole targets on /tf as <sole frame>_target under odom_frame"),
+    ("markers.rate_hz", [markers.rate_hz], f64, r(0.0, 50.0), false,
+     "visualization_msgs/MarkerArray on ~/markers per second (support polygon, ZMPs, CoPs, footsteps, hip path); 0: none"),
 }
 
 /// Looks up a descriptor by key.

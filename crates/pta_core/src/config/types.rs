@@ -20,6 +20,11 @@ pub struct SensorParams {
     pub right_frames: Vec<String>,
     pub timeout: f64,
     pub min_force: f64,
+    /// Where the sole forces come from: `foot_pressure` (one force per sensor frame) or
+    /// `wrench` (a 6-axis force/torque sensor per sole).
+    pub force_input: String,
+    /// Height of the force/torque sensor's origin above the middle of the sole [m].
+    pub wrench_height: f64,
 }
 
 /// The control loop.
@@ -110,6 +115,23 @@ pub struct CommandParams {
     pub steps: u32,
 }
 
+/// Legged odometry (`odom -> base_link`) and the frames it names (REP 105).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OdometryParams {
+    pub enabled: bool,
+    pub odom_frame: String,
+    pub base_frame: String,
+    /// Also the walker's planned sole targets as frames (`<sole frame>_target`).
+    pub sole_target_frames: bool,
+}
+
+/// The visualisation markers.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MarkerParams {
+    /// Marker arrays per second; 0: none.
+    pub rate_hz: f64,
+}
+
 /// Everything the node is configured with.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Params {
@@ -121,4 +143,6 @@ pub struct Params {
     pub feedback: FeedbackParams,
     pub servo: ServoParams,
     pub command: CommandParams,
+    pub odometry: OdometryParams,
+    pub markers: MarkerParams,
 }

@@ -1,0 +1,3 @@
+# A texture coordinate of a marker's vertex.
+float32 u
+float32 v
