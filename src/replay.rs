@@ -28,7 +28,8 @@ use serde::Serialize;
 use crate::bridge::param_table::ParamSet;
 use crate::bridge::{CollectLog, Controller, Inputs, Latest, Outputs, TickInfo, WalkerController};
 use crate::msgs::{
-    from_wire_bytes, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
+    from_wire_bytes, to_wire_bytes, FootPressure, JointState, JointTrajectory, PointStamped, Time,
+    Twist, WalkState, WrenchStamped,
 };
 use crate::ros::runtime::{
     RECORD_INPUT_ARRIVAL, RECORD_METADATA, RECORD_PARAM_CHANGE, RECORD_TOPIC_PREFIX,
@@ -59,6 +60,13 @@ pub struct TopicRoles {
     pub state: String,
     pub zmp: String,
     pub diagnostics: String,
+    /// Topics of later recordings (absent from older bags: then neither fed nor compared).
+    pub wrench_left: Option<String>,
+    pub wrench_right: Option<String>,
+    pub joint_states: Option<String>,
+    pub tf: Option<String>,
+    pub odom: Option<String>,
+    pub markers: Option<String>,
 }
 
 impl TopicRoles {
@@ -68,6 +76,7 @@ impl TopicRoles {
                 .cloned()
                 .unwrap_or_else(|| default.to_string())
         };
+        let opt = |role: &str| map.get(&format!("{RECORD_TOPIC_PREFIX}{role}")).cloned();
         // Bags written before the roles were recorded: the default names of a node called
         // pta_walker in the root namespace.
         TopicRoles {
@@ -79,6 +88,12 @@ impl TopicRoles {
             state: get("state", "/pta_walker/state"),
             zmp: get("zmp", "/pta_walker/zmp"),
             diagnostics: get("diagnostics", "/diagnostics"),
+            wrench_left: opt("wrench_left"),
+            wrench_right: opt("wrench_right"),
+            joint_states: opt("joint_states"),
+            tf: opt("tf"),
+            odom: opt("odom"),
+            markers: opt("markers"),
         }
     }
 }
@@ -485,9 +500,16 @@ struct Group {
     left: Vec<(FootPressure, u64)>,
     right: Vec<(FootPressure, u64)>,
     cmd: Vec<(Twist, u64)>,
+    wrench_left: Vec<(WrenchStamped, u64)>,
+    wrench_right: Vec<(WrenchStamped, u64)>,
+    joint_states: Vec<(JointState, u64)>,
     trajectory: Option<Vec<u8>>,
     state: Option<Vec<u8>>,
     zmp: Option<Vec<u8>>,
+    /// The later outputs, compared as bytes (the replayed message encoded as the node does).
+    tf: Option<Vec<u8>>,
+    odom: Option<Vec<u8>>,
+    markers: Option<Vec<u8>>,
     /// Inputs that could not be decoded (counted as mismatches: the node decoded them).
     bad_inputs: Vec<String>,
 }
@@ -500,6 +522,9 @@ impl Group {
         self.left.is_empty()
             && self.right.is_empty()
             && self.cmd.is_empty()
+            && self.wrench_left.is_empty()
+            && self.wrench_right.is_empty()
+            && self.joint_states.is_empty()
             && self.trajectory.is_none()
             && self.bad_inputs.is_empty()
     }
@@ -617,6 +642,38 @@ impl Replayer {
         self.mismatch(tick, t, &topic, d)
     }
 
+    /// Compares one output as bytes: the replayed message encoded as the node's publisher
+    /// encodes it against the recorded sample; returns whether they differed.
+    fn compare_bytes<M: serde::Serialize>(
+        &mut self,
+        tick: u64,
+        t: u64,
+        topic: String,
+        recorded: Option<Vec<u8>>,
+        replayed: Option<&M>,
+    ) -> bool {
+        let mut d = Diff::default();
+        let replayed = replayed.map(|m| to_wire_bytes(m).unwrap_or_default());
+        match (recorded, replayed) {
+            (None, None) => return false,
+            (Some(a), Some(b)) => {
+                if a != b {
+                    let at = a.iter().zip(&b).position(|(x, y)| x != y);
+                    let at = at.unwrap_or(a.len().min(b.len()));
+                    d.note(
+                        || format!("(bytes from {at})"),
+                        format!("{} bytes", a.len()),
+                        format!("{} bytes", b.len()),
+                    );
+                }
+            }
+            (Some(_), None) => d.note(|| "(message)".into(), "a message".into(), "none".into()),
+            (None, Some(_)) => d.note(|| "(message)".into(), "none".into(), "a message".into()),
+        }
+        *self.report.compared.entry(topic.clone()).or_default() += 1;
+        self.mismatch(tick, t, &topic, d)
+    }
+
     fn run_tick(&mut self, g: Group, compare: bool) -> Result<(), ReplayError> {
         self.apply_changes()?;
         let tick = self.report.ticks_in_bag;
@@ -627,6 +684,9 @@ impl Replayer {
         feed(&mut self.inputs.foot_left, g.left);
         feed(&mut self.inputs.foot_right, g.right);
         feed(&mut self.inputs.cmd_vel, g.cmd);
+        feed(&mut self.inputs.wrench_left, g.wrench_left);
+        feed(&mut self.inputs.wrench_right, g.wrench_right);
+        feed(&mut self.inputs.joint_states, g.joint_states);
         let info = TickInfo {
             index: tick,
             now,
@@ -669,6 +729,15 @@ impl Replayer {
         );
         bad |= self.compare(tick, g.t, topics.state, g.state, out.state, diff_state);
         bad |= self.compare(tick, g.t, topics.zmp, g.zmp, out.zmp, diff_point_stamped);
+        if let Some(topic) = topics.tf {
+            bad |= self.compare_bytes(tick, g.t, topic, g.tf, out.tf.as_ref());
+        }
+        if let Some(topic) = topics.odom {
+            bad |= self.compare_bytes(tick, g.t, topic, g.odom, out.odom.as_ref());
+        }
+        if let Some(topic) = topics.markers {
+            bad |= self.compare_bytes(tick, g.t, topic, g.markers, out.markers.as_ref());
+        }
         if bad {
             self.report.mismatched_ticks += 1;
         }
@@ -810,10 +879,19 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                 };
                 let topic = &*topic;
                 let tp = &r.topics;
-                let is_input =
-                    topic == tp.foot_left || topic == tp.foot_right || topic == tp.cmd_vel;
-                let is_output =
-                    topic == tp.joint_trajectory || topic == tp.state || topic == tp.zmp;
+                let is = |o: &Option<String>| o.as_deref() == Some(topic);
+                let is_input = topic == tp.foot_left
+                    || topic == tp.foot_right
+                    || topic == tp.cmd_vel
+                    || is(&tp.wrench_left)
+                    || is(&tp.wrench_right)
+                    || is(&tp.joint_states);
+                let is_output = topic == tp.joint_trajectory
+                    || topic == tp.state
+                    || topic == tp.zmp
+                    || is(&tp.tf)
+                    || is(&tp.odom)
+                    || is(&tp.markers);
                 if topic == tp.diagnostics {
                     if let Ok(d) = from_wire_bytes::<crate::msgs::DiagnosticArray>(&data) {
                         for s in d.status.iter().filter(|s| s.name.ends_with(": recording")) {
@@ -846,7 +924,40 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                     group.t = log_time;
                 }
                 let tp = r.topics.clone();
-                if topic == tp.foot_left {
+                let is = |o: &Option<String>| o.as_deref() == Some(topic);
+                let arrived = if r.arrival_in_publish_time {
+                    publish_time
+                } else {
+                    log_time
+                };
+                if is(&tp.wrench_left) {
+                    decode_input(
+                        &data,
+                        topic,
+                        log_time,
+                        arrived,
+                        &mut group.wrench_left,
+                        &mut group.bad_inputs,
+                    );
+                } else if is(&tp.wrench_right) {
+                    decode_input(
+                        &data,
+                        topic,
+                        log_time,
+                        arrived,
+                        &mut group.wrench_right,
+                        &mut group.bad_inputs,
+                    );
+                } else if is(&tp.joint_states) {
+                    decode_input(
+                        &data,
+                        topic,
+                        log_time,
+                        arrived,
+                        &mut group.joint_states,
+                        &mut group.bad_inputs,
+                    );
+                } else if topic == tp.foot_left {
                     decode_input(
                         &data,
                         topic,
@@ -893,6 +1004,19 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                     ));
                 } else if topic == tp.state {
                     if group.state.replace(data).is_some() {
+                        r.report
+                            .anomalies
+                            .push(format!("two {topic} messages at {log_time} ns"));
+                    }
+                } else if is(&tp.tf) || is(&tp.odom) || is(&tp.markers) {
+                    let slot = if is(&tp.tf) {
+                        &mut group.tf
+                    } else if is(&tp.odom) {
+                        &mut group.odom
+                    } else {
+                        &mut group.markers
+                    };
+                    if slot.replace(data).is_some() {
                         r.report
                             .anomalies
                             .push(format!("two {topic} messages at {log_time} ns"));

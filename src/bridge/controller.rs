@@ -3,7 +3,8 @@
 
 use crate::bridge::param_table::ParamSet;
 use crate::msgs::{
-    DiagnosticStatus, FootPressure, JointTrajectory, PointStamped, Time, Twist, WalkState,
+    DiagnosticStatus, FootPressure, JointState, JointTrajectory, MarkerArray, Odometry,
+    PointStamped, TFMessage, Time, Twist, WalkState, WrenchStamped,
 };
 use ros_args::ParamValue;
 use std::time::Duration;
@@ -68,6 +69,11 @@ pub struct Inputs {
     pub foot_left: Latest<FootPressure>,
     pub foot_right: Latest<FootPressure>,
     pub cmd_vel: Latest<Twist>,
+    /// Measured joints (optional: the odometry uses them when they are fresh).
+    pub joint_states: Latest<JointState>,
+    /// The soles' force/torque sensors (with `sensors.force_input: wrench`).
+    pub wrench_left: Latest<WrenchStamped>,
+    pub wrench_right: Latest<WrenchStamped>,
 }
 
 /// The tick being run.
@@ -87,6 +93,11 @@ pub struct Outputs {
     pub trajectory: Option<JointTrajectory>,
     pub state: Option<WalkState>,
     pub zmp: Option<PointStamped>,
+    /// `/tf`: odom -> base_link (and the planned sole targets when asked for).
+    pub tf: Option<TFMessage>,
+    pub odom: Option<Odometry>,
+    /// `~/markers`, at `markers.rate_hz`.
+    pub markers: Option<MarkerArray>,
 }
 
 /// The per-tick logic. Pure: no I/O, time comes in as an argument.

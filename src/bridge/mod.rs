@@ -5,7 +5,9 @@
 //! name in the graph (`name_clash`).
 
 pub mod controller;
+pub mod markers;
 pub mod name_clash;
+pub mod odometry;
 pub mod param_table;
 pub mod params;
 pub mod robot;

@@ -6,6 +6,8 @@
 use std::sync::{Arc, OnceLock};
 
 use super::controller::{Controller, Inputs, Outputs, TickInfo};
+use super::markers::{MarkerBuilder, SoleForces};
+use super::odometry::{joint_positions, odometry_message, tf_message};
 use super::param_table::{ParamSet, ParamSpec, Validator};
 use super::params::{from_core_value, NODE_INT_PARAMS, NODE_PARAMS};
 use crate::msgs::{
@@ -13,8 +15,9 @@ use crate::msgs::{
     KeyValue, Point, PointStamped, Time, Vector3, WalkState,
 };
 use pta_core::{
-    ConfigError, Event, Params, PhaseKind, PressureReject, RobotModel, Side, Support, Touchdown,
-    ValueKind, Walker, DESCRIPTORS,
+    forces_for_cop, wrench_cop, ConfigError, Event, LeggedOdometry, Params, PhaseKind,
+    PressureReject, RobotModel, Side, Support, Touchdown, ValueKind, Walker, DESCRIPTORS,
+    DRIVEN_JOINTS,
 };
 use ros_args::{LogSeverity, ParamValue};
 
@@ -42,6 +45,9 @@ pub fn param_specs(defaults: &Params) -> Vec<ParamSpec> {
             }
             if d.name == "gait.first_support" {
                 s = s.constraints("left or right");
+            }
+            if d.name == "sensors.force_input" {
+                s = s.constraints(&Params::FORCE_INPUTS.join(" or "));
             }
             Some(s)
         })
@@ -160,6 +166,17 @@ pub struct WalkerController {
     rejected_cmd_vel: u64,
     last_rejection: Option<String>,
     rejections_logged: u64,
+    odometry: LeggedOdometry,
+    /// The newest measured joints (model order) and when they arrived (walker time).
+    measured: Option<(f64, [f64; DRIVEN_JOINTS])>,
+    /// Whether the last odometry update used the measured joints.
+    odometry_measured: bool,
+    rejected_joint_states: u64,
+    rejected_wrench: u64,
+    forces: SoleForces,
+    markers: MarkerBuilder,
+    /// Node time (ns) at or after which the next marker array is due.
+    next_markers: Option<i64>,
 }
 
 impl WalkerController {
@@ -172,6 +189,7 @@ impl WalkerController {
         fqn: &str,
     ) -> Result<Self, ConfigError> {
         let joint_names = model.joint_names().map(String::from).collect();
+        let odometry = LeggedOdometry::new(&model);
         Ok(WalkerController {
             walker: Walker::new(model, params, 0.0)?,
             joint_names,
@@ -184,6 +202,14 @@ impl WalkerController {
             rejected_cmd_vel: 0,
             last_rejection: None,
             rejections_logged: 0,
+            odometry,
+            measured: None,
+            odometry_measured: false,
+            rejected_joint_states: 0,
+            rejected_wrench: 0,
+            forces: SoleForces::default(),
+            markers: MarkerBuilder::default(),
+            next_markers: None,
         })
     }
 
@@ -208,6 +234,10 @@ impl WalkerController {
                     self.walker = w;
                 }
                 self.epoch = None;
+                self.odometry.reset();
+                self.markers.reset();
+                self.next_markers = None;
+                self.measured = None;
             }
         }
         self.last_tick = Some(ns);
@@ -236,12 +266,55 @@ impl WalkerController {
             for (i, m) in input.batch.iter().enumerate() {
                 let ago = now.to_nanos() - input.arrival(i, now).to_nanos();
                 let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
-                if let Err(e) = self.walker.accept_pressure(side, arrived, &m.forces) {
-                    let reason = match e {
-                        PressureReject::WrongLength { .. } => e.to_string(),
-                        _ => format!("{e}: {:?}", m.forces),
-                    };
-                    self.reject(format!("foot_pressure/{side}: {reason}"));
+                match self.walker.accept_pressure(side, arrived, &m.forces) {
+                    Ok(()) => self.forces.set(side, &m.forces),
+                    Err(e) => {
+                        let reason = match e {
+                            PressureReject::WrongLength { .. } => e.to_string(),
+                            _ => format!("{e}: {:?}", m.forces),
+                        };
+                        self.reject(format!("foot_pressure/{side}: {reason}"));
+                    }
+                }
+            }
+        }
+        let height = self.walker.requested_params().sensors.wrench_height;
+        for (side, input) in [
+            (Side::Left, &inputs.wrench_left),
+            (Side::Right, &inputs.wrench_right),
+        ] {
+            for (i, m) in input.batch.iter().enumerate() {
+                let ago = now.to_nanos() - input.arrival(i, now).to_nanos();
+                let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+                let (f, tq) = (&m.wrench.force, &m.wrench.torque);
+                let sensors = &self.walker.model().leg(side).sensors;
+                let forces = match wrench_cop([f.x, f.y, f.z], [tq.x, tq.y, tq.z], height) {
+                    Ok(Some((cop, fz))) => forces_for_cop(sensors, cop, fz),
+                    Ok(None) => ([0.0; pta_core::MAX_SENSORS], sensors.len()),
+                    Err(e) => {
+                        self.rejected_wrench += 1;
+                        self.reject(format!(
+                            "foot_wrench/{side}: {e}: force ({}, {}, {}), torque ({}, {}, {})",
+                            f.x, f.y, f.z, tq.x, tq.y, tq.z
+                        ));
+                        continue;
+                    }
+                };
+                let (forces, n) = forces;
+                match self.walker.accept_pressure(side, arrived, &forces[..n]) {
+                    Ok(()) => self.forces.set(side, &forces[..n]),
+                    Err(e) => self.reject(format!("foot_wrench/{side}: {e}")),
+                }
+            }
+        }
+        for (i, m) in inputs.joint_states.batch.iter().enumerate() {
+            let ago = now.to_nanos() - inputs.joint_states.arrival(i, now).to_nanos();
+            let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+            match joint_positions(self.walker.model(), m) {
+                Ok(q) => self.measured = Some((arrived, q)),
+                Err(e) => {
+                    self.rejected_joint_states += 1;
+                    self.reject(format!("joint_states: {e}"));
                 }
             }
         }
@@ -351,6 +424,55 @@ impl WalkerController {
         }
     }
 
+    /// `/tf`, `odom` and, when due, `~/markers`.
+    fn odometry_and_markers(&mut self, now: Time, t: f64, out: &mut Outputs) {
+        let p = self.walker.requested_params();
+        let (timeout, min_force) = (p.sensors.timeout, p.sensors.min_force);
+        let o = p.odometry.clone();
+        let rate = p.markers.rate_hz;
+        let s = self.walker.status();
+        if o.enabled {
+            let measured = self
+                .measured
+                .filter(|(at, _)| t - at <= timeout)
+                .map(|(_, q)| q);
+            self.odometry_measured = measured.is_some();
+            let q = measured.unwrap_or(s.joints.q);
+            let feet = [s.targets.feet[0].p, s.targets.feet[1].p];
+            let model = self.walker.model();
+            let e = *self.odometry.update(model, t, s.support, &q, feet);
+            let soles = o.sole_target_frames.then_some((
+                s,
+                [
+                    p.robot.left_sole_frame.as_str(),
+                    p.robot.right_sole_frame.as_str(),
+                ],
+            ));
+            out.tf = Some(tf_message(now, &o.odom_frame, &o.base_frame, &e, soles));
+            out.odom = Some(odometry_message(now, &o.odom_frame, &o.base_frame, &e));
+        }
+        if rate > 0.0 {
+            let ns = now.to_nanos();
+            let period = (1e9 / rate).round() as i64;
+            let due = self.next_markers.is_none_or(|next| ns >= next);
+            if due {
+                let next = self.next_markers.map_or(ns, |n| n) + period;
+                self.next_markers = Some(if next <= ns { ns + period } else { next });
+                out.markers = Some(self.markers.build(
+                    now,
+                    &o.odom_frame,
+                    self.walker.model(),
+                    s,
+                    self.walker.timeline(),
+                    &self.forces,
+                    min_force,
+                ));
+            }
+        } else {
+            self.next_markers = None;
+        }
+    }
+
     fn outputs(&self, now: Time, t: f64) -> Outputs {
         let s = self.walker.status();
         let header = |frame: &str| Header {
@@ -428,6 +550,9 @@ impl WalkerController {
                 header: header("odom"),
                 point: xy(Some(z), ground),
             }),
+            tf: None,
+            odom: None,
+            markers: None,
         }
     }
 }
@@ -438,7 +563,9 @@ impl Controller for WalkerController {
         self.take_inputs(tick.now, t, inputs);
         self.walker.tick(t);
         self.log_events();
-        self.outputs(tick.now, t)
+        let mut out = self.outputs(tick.now, t);
+        self.odometry_and_markers(tick.now, t, &mut out);
+        out
     }
 
     fn parameters_changed(&mut self, changed: &[(String, ParamValue)], all: &ParamSet) {
@@ -515,6 +642,22 @@ impl Controller for WalkerController {
             KeyValue::new("rejected_not_finite", c.rejected_not_finite),
             KeyValue::new("rejected_negative_force", c.rejected_negative),
             KeyValue::new("rejected_cmd_vel", self.rejected_cmd_vel),
+            KeyValue::new("rejected_joint_states", self.rejected_joint_states),
+            KeyValue::new("rejected_wrench", self.rejected_wrench),
+            KeyValue::new(
+                "odometry_joints",
+                if !w.requested_params().odometry.enabled {
+                    "off"
+                } else if self.odometry_measured {
+                    "measured (joint_states)"
+                } else {
+                    "commanded"
+                },
+            ),
+            KeyValue::new(
+                "odometry_stance_changes",
+                self.odometry.estimate().map_or(0, |e| e.stance_changes),
+            ),
             KeyValue::new("accepted_pressure", c.accepted_pressure),
             KeyValue::new("clamped_setpoints", c.clamped_setpoints),
             KeyValue::new("unreachable_setpoints", c.unreachable_setpoints),

@@ -42,6 +42,28 @@ pub const FOOT_PRESSURE: QosProfile = best_effort(5);
 pub const CMD_VEL: QosProfile = reliable(10);
 /// `/clock` in: best effort (matches both best-effort and reliable clock publishers).
 pub const CLOCK: QosProfile = best_effort(1);
+/// `/tf` out: reliable, volatile, keep last 100 (tf2's TransformListener subscribes so).
+pub const TF: QosProfile = reliable(100);
+/// `odom` out: reliable, keep last 10.
+pub const ODOM: QosProfile = reliable(10);
+/// `~/markers` out: reliable, keep last 10.
+pub const MARKERS: QosProfile = reliable(10);
+/// `joint_states` in: best effort (matches best-effort and reliable publishers), keep last 10.
+pub const JOINT_STATES: QosProfile = best_effort(10);
+/// `foot_wrench/*` in: best effort, volatile, keep last 5 (as foot_pressure).
+pub const FOOT_WRENCH: QosProfile = best_effort(5);
+
+/// `robot_description` out, as robot_state_publisher: reliable, transient local, keep last 1,
+/// so that a subscriber that comes later still gets the URDF.
+pub const fn latched() -> QosProfile {
+    QosProfile::subscription_default()
+        .reliability(Reliability::Reliable {
+            when_full: WhenFull::Fail,
+        })
+        .durability(Durability::TransientLocal)
+        .history(History::KeepLast { depth: 1 })
+}
+
 /// Parameter services (rclpy: `qos_profile_services_default`, reliable keep last 10).
 pub const SERVICES: QosProfile = reliable(10);
 

@@ -19,8 +19,9 @@ use crate::bridge::param_table::ParamSpec;
 use crate::bridge::{Controller, Inputs, Latest, TickInfo};
 use crate::msgs::RosMessage;
 use crate::msgs::{
-    to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointTrajectory,
-    KeyValue, PointStamped, Time, Twist, WalkState,
+    to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointState,
+    JointTrajectory, KeyValue, MarkerArray, Odometry, PointStamped, StringMsg, TFMessage, Time,
+    Twist, WalkState, WrenchStamped,
 };
 use ros_args::ParamValue;
 use rosbag2_mcap::{BagWriter, RecordError, Recorder, RecorderStats, TopicId, TopicSpec};
@@ -108,6 +109,15 @@ pub struct RuntimeConfig {
     /// instant before advancing `/clock` to it then gets a deterministic lockstep even when
     /// DDS delivers the clock first.
     pub sim_input_wait: Duration,
+    /// The sole forces come as WrenchStamped on `foot_wrench/left|right` (else FootPressure on
+    /// `foot_pressure/left|right`).
+    pub wrench_input: bool,
+    /// Publish `/tf` and `odom` (the legged odometry).
+    pub odometry: bool,
+    /// Publish `~/markers`.
+    pub markers: bool,
+    /// The URDF to publish on `robot_description` (latched), if any.
+    pub robot_description: Option<String>,
 }
 
 impl Default for RuntimeConfig {
@@ -118,6 +128,10 @@ impl Default for RuntimeConfig {
             hardware_id: String::new(),
             max_samples_per_tick: 100,
             sim_input_wait: Duration::from_millis(50),
+            wrench_input: false,
+            odometry: true,
+            markers: true,
+            robot_description: None,
         }
     }
 }
@@ -154,9 +168,19 @@ pub struct Runtime {
     state: TopicPublisher<WalkState>,
     zmp: TopicPublisher<PointStamped>,
     diagnostics: TopicPublisher<DiagnosticArray>,
-    foot_left: TopicSubscription<FootPressure>,
-    foot_right: TopicSubscription<FootPressure>,
+    tf: Option<TopicPublisher<TFMessage>>,
+    odom: Option<TopicPublisher<Odometry>>,
+    markers: Option<TopicPublisher<MarkerArray>>,
+    /// Kept alive: its one latched sample is what late subscribers get.
+    robot_description: Option<(TopicPublisher<StringMsg>, StringMsg)>,
+    description_recorded: bool,
+    /// FootPressure or WrenchStamped per sole, as `RuntimeConfig::wrench_input` says.
+    foot_left: Option<TopicSubscription<FootPressure>>,
+    foot_right: Option<TopicSubscription<FootPressure>>,
+    wrench_left: Option<TopicSubscription<WrenchStamped>>,
+    wrench_right: Option<TopicSubscription<WrenchStamped>>,
     cmd_vel: TopicSubscription<Twist>,
+    joint_states: TopicSubscription<JointState>,
     inputs: Inputs,
     ticker: Ticker,
     last_window: WindowStats,
@@ -181,14 +205,21 @@ pub struct Recording {
 }
 
 struct RecordTopics {
-    foot_left: TopicId,
-    foot_right: TopicId,
-    cmd_vel: TopicId,
-    clock: TopicId,
-    trajectory: TopicId,
-    state: TopicId,
-    zmp: TopicId,
-    diagnostics: TopicId,
+    foot_left: Option<TopicId>,
+    foot_right: Option<TopicId>,
+    wrench_left: Option<TopicId>,
+    wrench_right: Option<TopicId>,
+    joint_states: Option<TopicId>,
+    cmd_vel: Option<TopicId>,
+    clock: Option<TopicId>,
+    trajectory: Option<TopicId>,
+    state: Option<TopicId>,
+    zmp: Option<TopicId>,
+    diagnostics: Option<TopicId>,
+    tf: Option<TopicId>,
+    odom: Option<TopicId>,
+    markers: Option<TopicId>,
+    robot_description: Option<TopicId>,
 }
 
 /// The MCAP Metadata record with the node's parameters and robot at the start of a recording.
@@ -224,9 +255,45 @@ impl Runtime {
         let state = node.publisher("~/state", qos::STATE)?;
         let zmp = node.publisher("~/zmp", qos::ZMP)?;
         let diagnostics = node.publisher("/diagnostics", qos::DIAGNOSTICS)?;
-        let foot_left = node.subscription("foot_pressure/left", qos::FOOT_PRESSURE)?;
-        let foot_right = node.subscription("foot_pressure/right", qos::FOOT_PRESSURE)?;
+        let tf = cfg
+            .odometry
+            .then(|| node.publisher("/tf", qos::TF))
+            .transpose()?;
+        let odom = cfg
+            .odometry
+            .then(|| node.publisher("odom", qos::ODOM))
+            .transpose()?;
+        let markers = cfg
+            .markers
+            .then(|| node.publisher("~/markers", qos::MARKERS))
+            .transpose()?;
+        let robot_description = match &cfg.robot_description {
+            Some(urdf) => {
+                let p: TopicPublisher<StringMsg> =
+                    node.publisher("robot_description", qos::latched())?;
+                let msg = StringMsg { data: urdf.clone() };
+                p.publish(msg.clone());
+                Some((p, msg))
+            }
+            None => None,
+        };
+        let (foot_left, foot_right, wrench_left, wrench_right) = if cfg.wrench_input {
+            (
+                None,
+                None,
+                Some(node.subscription("foot_wrench/left", qos::FOOT_WRENCH)?),
+                Some(node.subscription("foot_wrench/right", qos::FOOT_WRENCH)?),
+            )
+        } else {
+            (
+                Some(node.subscription("foot_pressure/left", qos::FOOT_PRESSURE)?),
+                Some(node.subscription("foot_pressure/right", qos::FOOT_PRESSURE)?),
+                None,
+                None,
+            )
+        };
         let cmd_vel = node.subscription("cmd_vel", qos::CMD_VEL)?;
+        let joint_states = node.subscription("joint_states", qos::JOINT_STATES)?;
         let period = period_of(rate_of(node.param(&cfg.rate_param)));
         let name_watch = NameWatch::new(&node)
             .map_err(|e| {
@@ -248,9 +315,17 @@ impl Runtime {
             state,
             zmp,
             diagnostics,
+            tf,
+            odom,
+            markers,
+            robot_description,
+            description_recorded: false,
             foot_left,
             foot_right,
+            wrench_left,
+            wrench_right,
             cmd_vel,
+            joint_states,
             inputs: Inputs::default(),
             last_window: WindowStats::default(),
             recording: None,
@@ -269,42 +344,113 @@ impl Runtime {
         use rosbag2_mcap::{Durability, QosProfile as Q};
         let mut bag = BagWriter::create(dir, crate::msgs::bag_options())?;
         let reliable = |d: u32| Q::reliable(d).with_durability(Durability::Volatile);
-        let mut add = |topic: &str, ty: &str, qos: Q| bag.add_topic(TopicSpec::new(topic, ty, qos));
+        let mut roles: Vec<(&'static str, String)> = Vec::new();
+        let mut add = |role: &'static str, topic: Option<&str>, ty: String, qos: Q| match topic {
+            Some(t) => {
+                roles.push((role, t.to_string()));
+                bag.add_topic(TopicSpec::new(t, &ty, qos)).map(Some)
+            }
+            None => Ok(None),
+        };
+        let topic_of =
+            |s: &Option<TopicSubscription<FootPressure>>| s.as_ref().map(|s| s.topic().to_string());
+        let (fl, fr) = (topic_of(&self.foot_left), topic_of(&self.foot_right));
+        let wl = self.wrench_left.as_ref().map(|s| s.topic().to_string());
+        let wr = self.wrench_right.as_ref().map(|s| s.topic().to_string());
+        let tf = self.tf.as_ref().map(|p| p.topic().to_string());
+        let odom = self.odom.as_ref().map(|p| p.topic().to_string());
+        let markers = self.markers.as_ref().map(|p| p.topic().to_string());
+        let desc = self
+            .robot_description
+            .as_ref()
+            .map(|(p, _)| p.topic().to_string());
+        let latched = Q::reliable(1).with_durability(Durability::TransientLocal);
         let topics = RecordTopics {
             foot_left: add(
-                self.foot_left.topic(),
-                &FootPressure::ros_type(),
+                "foot_left",
+                fl.as_deref(),
+                FootPressure::ros_type(),
                 Q::best_effort(5),
             )?,
             foot_right: add(
-                self.foot_right.topic(),
-                &FootPressure::ros_type(),
+                "foot_right",
+                fr.as_deref(),
+                FootPressure::ros_type(),
                 Q::best_effort(5),
             )?,
-            cmd_vel: add(self.cmd_vel.topic(), &Twist::ros_type(), reliable(10))?,
-            clock: add("/clock", &Clock::ros_type(), Q::best_effort(1))?,
-            trajectory: add(
-                self.trajectory.topic(),
-                &JointTrajectory::ros_type(),
+            wrench_left: add(
+                "wrench_left",
+                wl.as_deref(),
+                WrenchStamped::ros_type(),
+                Q::best_effort(5),
+            )?,
+            wrench_right: add(
+                "wrench_right",
+                wr.as_deref(),
+                WrenchStamped::ros_type(),
+                Q::best_effort(5),
+            )?,
+            joint_states: add(
+                "joint_states",
+                Some(self.joint_states.topic()),
+                JointState::ros_type(),
+                Q::best_effort(10),
+            )?,
+            cmd_vel: add(
+                "cmd_vel",
+                Some(self.cmd_vel.topic()),
+                Twist::ros_type(),
                 reliable(10),
             )?,
-            state: add(self.state.topic(), &WalkState::ros_type(), reliable(10))?,
-            zmp: add(self.zmp.topic(), &PointStamped::ros_type(), reliable(10))?,
-            diagnostics: add("/diagnostics", &DiagnosticArray::ros_type(), reliable(10))?,
+            clock: add(
+                "clock",
+                Some("/clock"),
+                Clock::ros_type(),
+                Q::best_effort(1),
+            )?,
+            trajectory: add(
+                "joint_trajectory",
+                Some(self.trajectory.topic()),
+                JointTrajectory::ros_type(),
+                reliable(10),
+            )?,
+            state: add(
+                "state",
+                Some(self.state.topic()),
+                WalkState::ros_type(),
+                reliable(10),
+            )?,
+            zmp: add(
+                "zmp",
+                Some(self.zmp.topic()),
+                PointStamped::ros_type(),
+                reliable(10),
+            )?,
+            diagnostics: add(
+                "diagnostics",
+                Some("/diagnostics"),
+                DiagnosticArray::ros_type(),
+                reliable(10),
+            )?,
+            tf: add("tf", tf.as_deref(), TFMessage::ros_type(), reliable(100))?,
+            odom: add("odom", odom.as_deref(), Odometry::ros_type(), reliable(10))?,
+            markers: add(
+                "markers",
+                markers.as_deref(),
+                MarkerArray::ros_type(),
+                reliable(10),
+            )?,
+            robot_description: add(
+                "robot_description",
+                desc.as_deref(),
+                StringMsg::ros_type(),
+                latched,
+            )?,
         };
         // Which recorded topic plays which part (names are resolved: namespaces and remaps).
         let mut metadata = metadata;
-        for (role, topic) in [
-            ("foot_left", self.foot_left.topic()),
-            ("foot_right", self.foot_right.topic()),
-            ("cmd_vel", self.cmd_vel.topic()),
-            ("clock", "/clock"),
-            ("joint_trajectory", self.trajectory.topic()),
-            ("state", self.state.topic()),
-            ("zmp", self.zmp.topic()),
-            ("diagnostics", "/diagnostics"),
-        ] {
-            metadata.insert(format!("{RECORD_TOPIC_PREFIX}{role}"), topic.to_string());
+        for (role, topic) in roles {
+            metadata.insert(format!("{RECORD_TOPIC_PREFIX}{role}"), topic);
         }
         metadata.insert(RECORD_INPUT_ARRIVAL.to_string(), "publish_time".to_string());
         bag.write_metadata(RECORD_METADATA, metadata)?;
@@ -333,16 +479,16 @@ impl Runtime {
 
     fn record<M: serde::Serialize>(
         &self,
-        pick: fn(&RecordTopics) -> TopicId,
+        pick: fn(&RecordTopics) -> Option<TopicId>,
         log: Time,
         publish: Time,
         msg: &M,
     ) {
         let Some(r) = &self.recording else { return };
+        let Some(topic) = pick(&r.topics) else { return };
         if let Ok(bytes) = to_wire_bytes(msg) {
             let ns = |t: Time| u64::try_from(t.to_nanos()).unwrap_or(0);
-            r.recorder
-                .record(pick(&r.topics), ns(log), ns(publish), bytes);
+            r.recorder.record(topic, ns(log), ns(publish), bytes);
         }
     }
 
@@ -359,6 +505,36 @@ impl Runtime {
         }
         for (i, m) in inputs.cmd_vel.batch.iter().enumerate() {
             self.record(|t| t.cmd_vel, now, inputs.cmd_vel.arrival(i, now), m);
+        }
+        for (i, m) in inputs.wrench_left.batch.iter().enumerate() {
+            self.record(
+                |t| t.wrench_left,
+                now,
+                inputs.wrench_left.arrival(i, now),
+                m,
+            );
+        }
+        for (i, m) in inputs.wrench_right.batch.iter().enumerate() {
+            self.record(
+                |t| t.wrench_right,
+                now,
+                inputs.wrench_right.arrival(i, now),
+                m,
+            );
+        }
+        for (i, m) in inputs.joint_states.batch.iter().enumerate() {
+            self.record(
+                |t| t.joint_states,
+                now,
+                inputs.joint_states.arrival(i, now),
+                m,
+            );
+        }
+        if !self.description_recorded {
+            if let Some((_, m)) = &self.robot_description {
+                self.record(|t| t.robot_description, now, now, m);
+            }
+            self.description_recorded = true;
         }
         let mut buf = match self.recording.as_mut() {
             Some(r) => std::mem::take(&mut r.clock_buf),
@@ -438,18 +614,53 @@ impl Runtime {
             slot.msg = slot.batch.last().cloned();
             slot.received_at = slot.arrivals.last().copied();
         }
+        if let Some(sub) = self.foot_left.as_mut() {
+            take(
+                sub,
+                &mut self.inputs.foot_left,
+                max,
+                now,
+                since,
+                wall,
+                fresh,
+            );
+        }
+        if let Some(sub) = self.foot_right.as_mut() {
+            take(
+                sub,
+                &mut self.inputs.foot_right,
+                max,
+                now,
+                since,
+                wall,
+                fresh,
+            );
+        }
+        if let Some(sub) = self.wrench_left.as_mut() {
+            take(
+                sub,
+                &mut self.inputs.wrench_left,
+                max,
+                now,
+                since,
+                wall,
+                fresh,
+            );
+        }
+        if let Some(sub) = self.wrench_right.as_mut() {
+            take(
+                sub,
+                &mut self.inputs.wrench_right,
+                max,
+                now,
+                since,
+                wall,
+                fresh,
+            );
+        }
         take(
-            &mut self.foot_left,
-            &mut self.inputs.foot_left,
-            max,
-            now,
-            since,
-            wall,
-            fresh,
-        );
-        take(
-            &mut self.foot_right,
-            &mut self.inputs.foot_right,
+            &mut self.joint_states,
+            &mut self.inputs.joint_states,
             max,
             now,
             since,
@@ -467,8 +678,8 @@ impl Runtime {
         );
     }
 
-    /// On sim time, waits (bounded) until both soles' newest pressure is stamped at `now` or
-    /// later, if pressure is arriving at all.
+    /// On sim time, waits (bounded) until both soles' newest pressure (or wrench) and the
+    /// newest joint_states are stamped at `now` or later, if they are arriving at all.
     fn sync_sim_inputs(&mut self, now: Time) {
         if !matches!(self.ticker.source(), TimeSource::Sim(_)) || self.cfg.sim_input_wait.is_zero()
         {
@@ -479,12 +690,34 @@ impl Runtime {
                 .as_ref()
                 .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
         };
+        let behind_w = |l: &Latest<WrenchStamped>| {
+            l.msg
+                .as_ref()
+                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
+        };
+        // joint_states too, once they arrive: the odometry of a tick then always uses the
+        // joints measured at that tick (a deterministic lockstep), never the tick before's.
+        let behind_j = |l: &Latest<JointState>| {
+            l.msg
+                .as_ref()
+                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
+        };
         let deadline = Instant::now() + self.cfg.sim_input_wait;
-        while (behind(&self.inputs.foot_left) || behind(&self.inputs.foot_right))
-            && Instant::now() < deadline
-        {
+        let i = &self.inputs;
+        let mut waiting = behind(&i.foot_left)
+            || behind(&i.foot_right)
+            || behind_w(&i.wrench_left)
+            || behind_w(&i.wrench_right)
+            || behind_j(&i.joint_states);
+        while waiting && Instant::now() < deadline {
             std::thread::sleep(Duration::from_micros(100));
             self.take_inputs(now, Duration::ZERO, false);
+            let i = &self.inputs;
+            waiting = behind(&i.foot_left)
+                || behind(&i.foot_right)
+                || behind_w(&i.wrench_left)
+                || behind_w(&i.wrench_right)
+                || behind_j(&i.joint_states);
         }
     }
 
@@ -617,29 +850,62 @@ impl Runtime {
             ]
         };
         let mut values = Vec::new();
-        values.extend(input(
-            self.foot_left.topic(),
-            self.foot_left.publishers(&self.node),
-            self.inputs.foot_left.total,
-            self.inputs.foot_left.superseded,
-            self.foot_left.undecodable(),
-            self.inputs.foot_left.age(now),
-        ));
-        values.extend(input(
-            self.foot_right.topic(),
-            self.foot_right.publishers(&self.node),
-            self.inputs.foot_right.total,
-            self.inputs.foot_right.superseded,
-            self.foot_right.undecodable(),
-            self.inputs.foot_right.age(now),
-        ));
+        let i = &self.inputs;
+        if let Some(sub) = &self.foot_left {
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.foot_left.total,
+                i.foot_left.superseded,
+                sub.undecodable(),
+                i.foot_left.age(now),
+            ));
+        }
+        if let Some(sub) = &self.foot_right {
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.foot_right.total,
+                i.foot_right.superseded,
+                sub.undecodable(),
+                i.foot_right.age(now),
+            ));
+        }
+        if let Some(sub) = &self.wrench_left {
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.wrench_left.total,
+                i.wrench_left.superseded,
+                sub.undecodable(),
+                i.wrench_left.age(now),
+            ));
+        }
+        if let Some(sub) = &self.wrench_right {
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.wrench_right.total,
+                i.wrench_right.superseded,
+                sub.undecodable(),
+                i.wrench_right.age(now),
+            ));
+        }
         values.extend(input(
             self.cmd_vel.topic(),
             self.cmd_vel.publishers(&self.node),
-            self.inputs.cmd_vel.total,
-            self.inputs.cmd_vel.superseded,
+            i.cmd_vel.total,
+            i.cmd_vel.superseded,
             self.cmd_vel.undecodable(),
-            self.inputs.cmd_vel.age(now),
+            i.cmd_vel.age(now),
+        ));
+        values.extend(input(
+            self.joint_states.topic(),
+            self.joint_states.publishers(&self.node),
+            i.joint_states.total,
+            i.joint_states.superseded,
+            self.joint_states.undecodable(),
+            i.joint_states.age(now),
         ));
         status.push(DiagnosticStatus {
             level: DiagnosticStatus::OK,
@@ -748,6 +1014,18 @@ impl Runtime {
                 if let Some(m) = out.zmp {
                     self.record(|x| x.zmp, now, now, &m);
                     self.zmp.publish(m);
+                }
+                if let (Some(m), Some(p)) = (out.tf, &self.tf) {
+                    self.record(|x| x.tf, now, now, &m);
+                    p.publish(m);
+                }
+                if let (Some(m), Some(p)) = (out.odom, &self.odom) {
+                    self.record(|x| x.odom, now, now, &m);
+                    p.publish(m);
+                }
+                if let (Some(m), Some(p)) = (out.markers, &self.markers) {
+                    self.record(|x| x.markers, now, now, &m);
+                    p.publish(m);
                 }
                 let period = self.ticker.period();
                 self.ticker.stats.record_work(t.started.elapsed(), period);

@@ -181,8 +181,16 @@ fn start_and_run(
     let log = node.logger().clone();
     let fqn = node.identity().fully_qualified_name();
     let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone(), &fqn)?;
+    let urdf = urdf_text(&params);
+    if let Err(e) = &urdf {
+        log.warn(&format!("robot_description not published: {e}"));
+    }
     let cfg = RuntimeConfig {
         hardware_id: model.name.clone(),
+        wrench_input: params.sensors.force_input == "wrench",
+        odometry: params.odometry.enabled,
+        markers: true,
+        robot_description: urdf.ok(),
         ..RuntimeConfig::default()
     };
     let mut rt = Runtime::new(node, cfg).map_err(|e| StartError::Node(e.to_string()))?;
@@ -230,6 +238,15 @@ fn realtime_request(rt: &Runtime, flag: Option<i32>) -> Option<super::realtime::
     }
 }
 
+/// The URDF text the model was loaded from (`robot.urdf_path`, or the bundled one).
+fn urdf_text(params: &Params) -> std::io::Result<String> {
+    if params.robot.urdf_path.is_empty() {
+        Ok(crate::bridge::BUNDLED_URDF.to_string())
+    } else {
+        std::fs::read_to_string(&params.robot.urdf_path)
+    }
+}
+
 /// Starts recording; a path that cannot be written is reported, and the node walks on
 /// without recording.
 fn start_recording(
@@ -240,11 +257,7 @@ fn start_recording(
     log: &RosLogger,
 ) {
     let fqn = rt.node().identity().fully_qualified_name();
-    let urdf = if params.robot.urdf_path.is_empty() {
-        Ok(crate::bridge::BUNDLED_URDF.to_string())
-    } else {
-        std::fs::read_to_string(&params.robot.urdf_path)
-    };
+    let urdf = urdf_text(params);
     let mut meta = std::collections::BTreeMap::new();
     meta.insert("format".to_string(), "1".to_string());
     meta.insert("node".to_string(), fqn.clone());
@@ -281,11 +294,30 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
             .unwrap_or_else(|_| t.to_string())
     };
     let sim = node.clock().use_sim_time();
+    let wrench = p.sensors.force_input == "wrench";
+    let extra = format!(
+            "{}{markers} (visualization_msgs/msg/MarkerArray, {mr} Hz), {desc} (std_msgs/msg/String, latched URDF)",
+            if p.odometry.enabled {
+                format!(
+                    "/tf ({} -> {}, tf2_msgs/msg/TFMessage), {} (nav_msgs/msg/Odometry; joints from {} when it arrives), ",
+                    p.odometry.odom_frame,
+                    p.odometry.base_frame,
+                    resolve("odom"),
+                    resolve("joint_states")
+                )
+            } else {
+                String::from("(odometry off) ")
+            },
+            markers = resolve("~/markers"),
+            mr = p.markers.rate_hz,
+            desc = resolve("robot_description"),
+        );
     let msg = format!(
         "pta_walker: node {fqn} on ROS domain {domain} ({disc:?} discovery), robot '{robot}' from {src}\n\
          \x20 publishes {traj} (trajectory_msgs/msg/JointTrajectory: {n} joints, {pts} points {dt:.1} ms apart, every tick at {rate} Hz)\n\
          \x20          {state} (pta_walker_msgs/msg/WalkState), {zmp} (geometry_msgs/msg/PointStamped), /diagnostics\n\
-         \x20 waits for {fl} and {fr} (pta_walker_msgs/msg/FootPressure, forces in the order {lf:?} / {rf:?}): open loop until they arrive\n\
+         \x20          {extra}\n\
+         \x20 waits for {fl} and {fr} ({forces}): open loop until they arrive\n\
          \x20           {cmd} (geometry_msgs/msg/Twist): linear.x, linear.y start walking; zero stops{clock}{walk}",
         fqn = id.fully_qualified_name(),
         domain = node.domain_id(),
@@ -299,10 +331,20 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
         rate = p.control.rate_hz,
         state = resolve("~/state"),
         zmp = resolve("~/zmp"),
-        fl = resolve("foot_pressure/left"),
-        fr = resolve("foot_pressure/right"),
-        lf = p.sensors.left_frames,
-        rf = p.sensors.right_frames,
+        extra = extra,
+        fl = resolve(if wrench { "foot_wrench/left" } else { "foot_pressure/left" }),
+        fr = resolve(if wrench { "foot_wrench/right" } else { "foot_pressure/right" }),
+        forces = if wrench {
+            format!(
+                "geometry_msgs/msg/WrenchStamped, the ground's wrench on the sole in a frame parallel to the sole frame {} m above it",
+                p.sensors.wrench_height
+            )
+        } else {
+            format!(
+                "pta_walker_msgs/msg/FootPressure, forces in the order {:?} / {:?}",
+                p.sensors.left_frames, p.sensors.right_frames
+            )
+        },
         cmd = resolve("cmd_vel"),
         clock = if sim { "\n  use_sim_time: ticks follow /clock (rosgraph_msgs/msg/Clock)" } else { "" },
         walk = if p.command.walk_on_start { "\n  command.walk_on_start: walking now" } else { "" },

@@ -4,9 +4,12 @@
 //!
 //! Model. The stance sole does not slip: its pose in odom (the anchor) stays where it was when
 //! it became the stance foot, and the base is `anchor * inverse(base -> stance sole)` with the
-//! kinematics of this tick's joints. When the support passes to the other foot (the walker's
-//! single support on the other side), that sole becomes the anchor at the pose the kinematics
-//! give it then, laid flat on the ground (its roll and pitch dropped, its yaw and height kept).
+//! kinematics of this tick's joints. The anchor passes to the other foot when it lands (the
+//! walker's single support on one side gives way to double support: the landed sole takes the
+//! anchor while the old stance foot still stands flat under the full weight), or when single
+//! support begins on the other side without that; the new anchor is the pose the kinematics
+//! give the sole then, laid flat on the ground (its roll and pitch dropped, its yaw and height
+//! kept).
 //! The first anchor is the walker's own sole target, so with the commanded joints the estimate
 //! is the walker's planned hip (its IK inverted by the FK). The twist is the change of pose
 //! over the tick, in `base_link` (nav_msgs/Odometry's convention for the twist).
@@ -95,6 +98,7 @@ pub struct LeggedOdometry {
     /// The stance foot and its pose in odom.
     anchor: Option<(Side, Isometry3<f64>)>,
     last: Option<(f64, Isometry3<f64>)>,
+    last_support: Option<Support>,
     var_xy: f64,
     var_z: f64,
     var_yaw: f64,
@@ -110,6 +114,7 @@ impl LeggedOdometry {
             model: CovarianceModel::default(),
             anchor: None,
             last: None,
+            last_support: None,
             var_xy: 0.0,
             var_z: 0.0,
             var_yaw: 0.0,
@@ -122,6 +127,7 @@ impl LeggedOdometry {
     pub fn reset(&mut self) {
         self.anchor = None;
         self.last = None;
+        self.last_support = None;
         self.var_xy = 0.0;
         self.var_z = 0.0;
         self.var_yaw = 0.0;
@@ -155,7 +161,14 @@ impl LeggedOdometry {
         soles: [Point3<Odom>; 2],
     ) -> &OdometryEstimate {
         self.kin.update_positions(model, Vector3::zeros(), q);
-        let (stance, anchor) = match (self.anchor, support) {
+        // The foot that carries the robot from now on: the one that just landed, or the one
+        // single support is on.
+        let carrying = match (self.last_support, support) {
+            (Some(Support::Single(was)), Support::Both) => Support::Single(was.other()),
+            (_, s) => s,
+        };
+        self.last_support = Some(support);
+        let (stance, anchor) = match (self.anchor, carrying) {
             (None, s) => {
                 let side = match s {
                     Support::Single(side) => side,
