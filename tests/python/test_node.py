@@ -560,11 +560,16 @@ def test_graph_node_topics_types_and_qos(ros, walker):
         "/diagnostics": "diagnostic_msgs/msg/DiagnosticArray",
         "/rosout": "rcl_interfaces/msg/Log",
         "/parameter_events": "rcl_interfaces/msg/ParameterEvent",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/odom": "nav_msgs/msg/Odometry",
+        "/robot_description": "std_msgs/msg/String",
+        f"{FQN}/markers": "visualization_msgs/msg/MarkerArray",
     }
     subs = {
         "/foot_pressure/left": "pta_walker_msgs/msg/FootPressure",
         "/foot_pressure/right": "pta_walker_msgs/msg/FootPressure",
         "/cmd_vel": "geometry_msgs/msg/Twist",
+        "/joint_states": "sensor_msgs/msg/JointState",
     }
     for topic in pubs:
         ros.wait_for_publishers(topic, node_name=NODE)
@@ -578,11 +583,14 @@ def test_graph_node_topics_types_and_qos(ros, walker):
     rel, be = ReliabilityPolicy.RELIABLE, ReliabilityPolicy.BEST_EFFORT
     vol = DurabilityPolicy.VOLATILE
     for topic, want in [("/joint_trajectory", rel), (f"{FQN}/state", rel), (f"{FQN}/zmp", rel),
-                        ("/diagnostics", rel)]:
+                        ("/diagnostics", rel), ("/tf", rel), ("/odom", rel),
+                        (f"{FQN}/markers", rel)]:
         q = endpoint(ros.node.get_publishers_info_by_topic(topic), NODE).qos_profile
         assert (q.reliability, q.durability) == (want, vol), (topic, q)
+    q = endpoint(ros.node.get_publishers_info_by_topic("/robot_description"), NODE).qos_profile
+    assert (q.reliability, q.durability) == (rel, DurabilityPolicy.TRANSIENT_LOCAL), q
     for topic, want in [("/foot_pressure/left", be), ("/foot_pressure/right", be),
-                        ("/cmd_vel", rel)]:
+                        ("/cmd_vel", rel), ("/joint_states", be)]:
         q = endpoint(ros.node.get_subscriptions_info_by_topic(topic), NODE).qos_profile
         assert (q.reliability, q.durability) == (want, vol), (topic, q)
     services = dict(ros.node.get_service_names_and_types_by_node(NODE, "/"))
