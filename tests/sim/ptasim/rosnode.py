@@ -19,7 +19,8 @@ What a run does:
     joint_trajectory.
  4. Lockstep, per control period dt = 1 / control.rate_hz, at t_k = k dt (integer nanoseconds):
     (1) reads the foot sensors of the state at t_k and publishes foot_pressure/left|right
-        (stamp t_k, frame_id = the sole frame), joint_states (when anyone subscribes it), then
+        (stamp t_k, frame_id = the sole frame), joint_states (when anyone subscribes it), the
+        true pose of the robot's root link on /tf (TRUE_PARENT -> <root>_true, stamp t_k), then
         /clock = t_k;
     (2) spins until a JointTrajectory stamped exactly t_k has arrived (and, if the node has a
         pta_walker/state publisher, the WalkState stamped t_k: at most state_timeout_s more,
@@ -34,6 +35,11 @@ What a run does:
     touchdowns, or `stand_after_s` after the node's WalkState reports the walk finished (phase
     stand with step_index >= steps). Stops the node (SIGTERM, bounded, then SIGKILL) and writes
     the report (everything run_open_loop.py reports, plus "node", "protocol", "plan_summary").
+
+Odometry: the node's nav_msgs/Odometry on `odom` is logged by stamp next to the true pose at the
+same t_k; the report's "odometry" says how far the estimate drifted from the truth (both taken
+relative to their poses at the first logged tick, the estimate turned by the yaw between the two
+starting poses): at the end of the run and the largest over it.
 
 QoS: /clock RELIABLE keep last 1 (a reliable writer also matches best-effort readers);
 foot_pressure BEST_EFFORT keep last 5; joint_states RELIABLE keep last 10; joint_trajectory and
@@ -80,6 +86,10 @@ EXIT_OK, EXIT_FELL, EXIT_BAD_INPUT, EXIT_NODE = 0, 1, 2, 3
 NONDETERMINISTIC_KEYS = ("wall_time_s", "realtime_factor", "run_info")
 
 NODE_NAME = "pta_walker"
+# The frame the simulator's true pose hangs from on /tf (the MuJoCo world), and the suffix of
+# the robot's root link in that tree: world -> base_link_true, beside the node's odom -> base_link.
+TRUE_PARENT = "world"
+TRUE_SUFFIX = "_true"
 STATE_TOPIC = f"{NODE_NAME}/state"
 PHASE_STAND = 0
 
@@ -213,6 +223,8 @@ class LockstepRun:
         self.failure: RunError | None = None
         self.stopped_reason: str | None = None
         self.walk_finished_at: float | None = None
+        self.odom_log: dict[int, tuple] = {}      # stamp ns -> (position, quaternion xyzw)
+        self.true_log: dict[int, tuple] = {}
         self.wall = {"setup_s": 0.0, "discovery_s": 0.0, "lockstep_s": 0.0, "waiting_for_node_s": 0.0}
 
     # -- ROS entities -------------------------------------------------------------------------
@@ -246,6 +258,13 @@ class LockstepRun:
         self.sub_traj = n.create_subscription(JointTrajectory, "joint_trajectory", self._on_traj,
                                               qos(R, 10))
         self.sub_state = n.create_subscription(WalkState, STATE_TOPIC, self._on_state, qos(R, 10))
+        from nav_msgs.msg import Odometry
+        from tf2_msgs.msg import TFMessage
+        from geometry_msgs.msg import TransformStamped
+        self._msg.update(TFMessage=TFMessage, TransformStamped=TransformStamped)
+        self.pub_tf = n.create_publisher(TFMessage, "/tf", qos(R, 100))
+        self.sub_odom = n.create_subscription(Odometry, "odom", self._on_odom, qos(R, 10))
+        self.root_link = self.sim.m.body(self.sim.sm.base_body).name
 
     def _ros_down(self):
         import rclpy
@@ -267,6 +286,28 @@ class LockstepRun:
             self.future_windows += 1
         else:
             self.windows[ns] = msg
+
+    def _on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.odom_log[_ns(msg.header.stamp)] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+
+    def _true_pose(self):
+        """The root link's pose in the MuJoCo world: position, quaternion (x, y, z, w)."""
+        b = self.sim.sm.base_body
+        p, q = self.sim.d.xpos[b], self.sim.d.xquat[b]      # MuJoCo: w, x, y, z
+        return (float(p[0]), float(p[1]), float(p[2])), (float(q[1]), float(q[2]), float(q[3]),
+                                                         float(q[0]))
+
+    def _true_tf(self, stamp):
+        (px, py, pz), (qx, qy, qz, qw) = self._true_pose()
+        t = self._msg["TransformStamped"]()
+        t.header.stamp = stamp
+        t.header.frame_id = TRUE_PARENT
+        t.child_frame_id = self.root_link + TRUE_SUFFIX
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = px, py, pz
+        r = t.transform.rotation
+        r.x, r.y, r.z, r.w = qx, qy, qz, qw
+        return self._msg["TFMessage"](transforms=[t])
 
     def _on_state(self, msg):
         ns = _ns(msg.header.stamp)
@@ -295,6 +336,8 @@ class LockstepRun:
         js.effort = _darray(tau)
         clock = self._msg["Clock"]()
         clock.clock = stamp
+        self.true_log[t_ns] = self._true_pose()
+        self._tf = self._true_tf(stamp)
         return fps, js, clock
 
     def _publish(self, fps, js, clock, with_state=True):
@@ -302,6 +345,8 @@ class LockstepRun:
             self.pub_fp[side].publish(m)
         if with_state and self.pub_js.get_subscription_count() > 0:
             self.pub_js.publish(js)
+        if with_state:
+            self.pub_tf.publish(self._tf)
         self.pub_clock.publish(clock)
 
     # -- phases ---------------------------------------------------------------------------
@@ -555,11 +600,51 @@ class LockstepRun:
                 "clock_republished": self.republished,
             },
         }
+        extra["odometry"] = odometry_drift(self.odom_log, self.true_log, self.dt)
         rep = sim.report(extra)
         # the report's own sim/wall figures are the physics loop's: replace them by the run's
         rep.update({k: extra[k] for k in ("sim_time_s", "wall_time_s", "realtime_factor",
                                           "stopped_reason")})
         return rep
+
+
+def _yaw(q) -> float:
+    x, y, z, w = q
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def odometry_drift(odom: dict, truth: dict, dt: float) -> dict:
+    """The node's odometry against the true pose at the same stamps. Each is taken relative to
+    its pose at the first common stamp, the estimate's displacement turned by the yaw between
+    the two starting poses; position error in 3-D, yaw error wrapped to (-pi, pi]."""
+    # The last tick's estimate may still be on its way when the run ends: left out, so that a
+    # run's figures do not depend on that.
+    last = max(truth, default=0)
+    stamps = sorted(ns for ns in set(odom) & set(truth) if ns < last)
+    if not stamps:
+        return {"samples": 0}
+    (p0o, q0o), (p0t, q0t) = odom[stamps[0]], truth[stamps[0]]
+    turn = _yaw(q0t) - _yaw(q0o)
+    c, s = math.cos(turn), math.sin(turn)
+    worst_p = worst_y = 0.0
+    for ns in stamps:
+        (po, qo), (pt, qt) = odom[ns], truth[ns]
+        dx, dy, dz = (po[i] - p0o[i] for i in range(3))
+        est = (c * dx - s * dy, s * dx + c * dy, dz)
+        tru = tuple(pt[i] - p0t[i] for i in range(3))
+        err_p = math.dist(est, tru)
+        err_xyz = tuple(e - t for e, t in zip(est, tru))
+        d_yaw = (_yaw(qt) - _yaw(q0t)) - (_yaw(qo) - _yaw(q0o))
+        err_y = abs(math.atan2(math.sin(d_yaw), math.cos(d_yaw)))
+        worst_p, worst_y = max(worst_p, err_p), max(worst_y, err_y)
+    return {
+        "samples": len(stamps),
+        "first_t": stamps[0] * 1e-9, "last_t": stamps[-1] * 1e-9,
+        "distance_walked_m": math.dist(truth[stamps[-1]][0][:2], truth[stamps[0]][0][:2]),
+        "final_position_error_m": err_p, "final_yaw_error_deg": math.degrees(err_y),
+        "final_error_xyz_m": list(err_xyz),
+        "max_position_error_m": worst_p, "max_yaw_error_deg": math.degrees(worst_y),
+    }
 
 
 @dataclasses.dataclass
