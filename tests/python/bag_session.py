@@ -168,6 +168,8 @@ def to_plain(obj):
         return [to_plain(x) for x in obj]
     if isinstance(obj, bytes) and len(obj) == 1:
         return obj[0]
+    if isinstance(obj, (bytes, bytearray)):     # mcap_ros2's uint8[] (rosbags: an array)
+        return list(obj)
     return obj
 
 
