@@ -600,7 +600,11 @@ class LockstepRun:
                 "clock_republished": self.republished,
             },
         }
-        extra["odometry"] = odometry_drift(self.odom_log, self.true_log, self.dt)
+        # up to the end of the walk (the run goes on standing for stand_after_s, so every
+        # estimate until then has arrived); without one, a second before the last tick
+        end = (self.walk_finished_at if self.walk_finished_at is not None
+               else max(self.true_log, default=0) * 1e-9 - 1.0)
+        extra["odometry"] = odometry_drift(self.odom_log, self.true_log, round(end * 1e9))
         rep = sim.report(extra)
         # the report's own sim/wall figures are the physics loop's: replace them by the run's
         rep.update({k: extra[k] for k in ("sim_time_s", "wall_time_s", "realtime_factor",
@@ -613,14 +617,13 @@ def _yaw(q) -> float:
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def odometry_drift(odom: dict, truth: dict, dt: float) -> dict:
-    """The node's odometry against the true pose at the same stamps. Each is taken relative to
-    its pose at the first common stamp, the estimate's displacement turned by the yaw between
-    the two starting poses; position error in 3-D, yaw error wrapped to (-pi, pi]."""
-    # The last tick's estimate may still be on its way when the run ends: left out, so that a
-    # run's figures do not depend on that.
-    last = max(truth, default=0)
-    stamps = sorted(ns for ns in set(odom) & set(truth) if ns < last)
+def odometry_drift(odom: dict, truth: dict, end_ns: int) -> dict:
+    """The node's odometry against the true pose at the same stamps up to `end_ns` (the
+    estimates of the last ticks may still be on their way when a run ends: left out, so that a
+    run's figures do not depend on that). Each is taken relative to its pose at the first
+    common stamp, the estimate's displacement turned by the yaw between the two starting poses;
+    position error in 3-D, yaw error wrapped to (-pi, pi]."""
+    stamps = sorted(ns for ns in set(odom) & set(truth) if ns <= end_ns)
     if not stamps:
         return {"samples": 0}
     (p0o, q0o), (p0t, q0t) = odom[stamps[0]], truth[stamps[0]]
