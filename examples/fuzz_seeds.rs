@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pta_walker::msgs::{to_wire_bytes, Clock, Time};
+use pta_walker::msgs::{to_wire_bytes, Clock, Header, JointState, Time, WrenchStamped};
 use pta_walker::ros::param_wire::to_raw;
 use ros2_client::parameters::raw::Parameter;
 use ros2_client::rcl_interfaces::{
@@ -75,6 +75,33 @@ fn main() {
     fp.extend(bag_samples(&bag, "/foot_pressure/right", 3));
     write(&dir, "foot_pressure_cdr", &fp);
     write(&dir, "twist_cdr", &bag_samples(&bag, "/cmd_vel", 1));
+
+    // joint_states as the simulator publishes them (every leg joint, bent knees), and a
+    // wrench of a loaded sole (10 N at 1 cm in front of the sole centre).
+    let names = [
+        "l_hip_roll",
+        "l_hip_pitch",
+        "l_knee",
+        "l_ankle_pitch",
+        "l_ankle_roll",
+        "r_hip_roll",
+        "r_hip_pitch",
+        "r_knee",
+        "r_ankle_pitch",
+        "r_ankle_roll",
+    ];
+    let js = JointState {
+        header: Header::default(),
+        name: names.iter().map(|n| n.to_string()).collect(),
+        position: vec![0.0, -0.3, 0.6, -0.3, 0.0, 0.0, -0.3, 0.6, -0.3, 0.0],
+        velocity: vec![0.0; 10],
+        effort: vec![0.0; 10],
+    };
+    write(&dir, "joint_states_cdr", &both(&js));
+    let mut w = WrenchStamped::default();
+    w.wrench.force.z = 10.0;
+    w.wrench.torque.y = -0.1;
+    write(&dir, "foot_wrench_cdr", &both(&w));
 
     let mut clock = Vec::new();
     for t in [Time::ZERO, Time::from_nanos(12_345_000_000)] {

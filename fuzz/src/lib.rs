@@ -12,7 +12,7 @@ use pta_core::{Params, RobotModel};
 use pta_walker::bridge::param_table::ParamTable;
 use pta_walker::bridge::walker_controller::{param_specs, params_from_set, validator};
 use pta_walker::bridge::{CollectLog, Controller, Inputs, TickInfo, WalkerController};
-use pta_walker::msgs::{from_wire_bytes, Clock, FootPressure, Time, Twist};
+use pta_walker::msgs::{from_wire_bytes, Clock, FootPressure, JointState, Time, Twist, WrenchStamped};
 use pta_walker::ros::clock::{SimClock, TickGrid};
 use pta_walker::ros::param_requests as requests;
 use ros2_client::rcl_interfaces::{
@@ -150,6 +150,33 @@ pub fn twist_cdr(data: &[u8]) {
     };
     let inputs = Inputs {
         cmd_vel: latest(m, Time::ZERO),
+        ..Inputs::default()
+    };
+    tick_with(&inputs, None);
+}
+
+/// `sensor_msgs/JointState` on `joint_states`: decoded, then through a controller tick (the
+/// odometry maps the names onto the model's joints and runs the kinematics on the positions).
+pub fn joint_states_cdr(data: &[u8]) {
+    let Ok(m) = from_wire_bytes::<JointState>(data) else {
+        return;
+    };
+    let inputs = Inputs {
+        joint_states: latest(m, Time::ZERO),
+        ..Inputs::default()
+    };
+    tick_with(&inputs, None);
+}
+
+/// `geometry_msgs/WrenchStamped` on `foot_wrench/left` and `/right`: decoded, then through a
+/// controller tick on both soles (CoP from the wrench, the sensor forces that have it).
+pub fn foot_wrench_cdr(data: &[u8]) {
+    let Ok(m) = from_wire_bytes::<WrenchStamped>(data) else {
+        return;
+    };
+    let inputs = Inputs {
+        wrench_left: latest(m.clone(), Time::ZERO),
+        wrench_right: latest(m, Time::ZERO),
         ..Inputs::default()
     };
     tick_with(&inputs, None);
