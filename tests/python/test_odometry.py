@@ -39,20 +39,6 @@ def stamp_ns(t) -> int:
     return t.sec * 1_000_000_000 + t.nanosec
 
 
-def plain(msg):
-    """to_plain, with uint8[] as a list of ints whichever reader decoded it (mcap_ros2 gives
-    bytes, rclpy a list)."""
-    def norm(x):
-        if isinstance(x, (bytes, bytearray)):
-            return list(x)
-        if isinstance(x, dict):
-            return {k: norm(v) for k, v in x.items()}
-        if isinstance(x, list):
-            return [norm(v) for v in x]
-        return x
-    return norm(to_plain(msg))
-
-
 def binary() -> Path:
     return Path(os.environ.get("PTA_WALKER_BIN") or DEFAULT_NODE_BINARY)
 
@@ -197,15 +183,15 @@ def test_recorded_markers_tf_odom_decode_with_mcap_ros2_as_with_rclpy(walk):
     for topic, key in (("/pta_walker/markers", "markers"), ("/tf", "tf"), ("/odom", "odom")):
         bag = {}
         for _, m in read[topic]:
-            m = plain(m)
+            m = to_plain(m)
             stamp = (m["markers"][0] if key == "markers" else
                      m["transforms"][0] if key == "tf" else m)["header"]["stamp"]
-            bag[stamp["sec"] * 10**9 + stamp["nanosec"]] = plain(m)
+            bag[stamp["sec"] * 10**9 + stamp["nanosec"]] = m
         seen = 0
         for m in walk[key]:
             head = m.markers[0] if key == "markers" else m.transforms[0] if key == "tf" else m
             rec = bag[stamp_ns(head.header.stamp)]
-            assert same(plain(m), rec) is None, (topic, same(plain(m), rec))
+            assert same(to_plain(m), rec) is None, (topic, same(to_plain(m), rec))
             seen += 1
         assert seen > 0 and len(bag) >= seen
     (_, desc), = read["/robot_description"]
