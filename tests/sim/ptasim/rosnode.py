@@ -19,7 +19,8 @@ What a run does:
     joint_trajectory.
  4. Lockstep, per control period dt = 1 / control.rate_hz, at t_k = k dt (integer nanoseconds):
     (1) reads the foot sensors of the state at t_k and publishes foot_pressure/left|right
-        (stamp t_k, frame_id = the sole frame), joint_states (when anyone subscribes it), then
+        (stamp t_k, frame_id = the sole frame), joint_states (when anyone subscribes it), the
+        true pose of the robot's root link on /tf (TRUE_PARENT -> <root>_true, stamp t_k), then
         /clock = t_k;
     (2) spins until a JointTrajectory stamped exactly t_k has arrived (and, if the node has a
         pta_walker/state publisher, the WalkState stamped t_k: at most state_timeout_s more,
@@ -37,6 +38,11 @@ What a run does:
     Also published per tick: `imu` (sensor_msgs/Imu at base_link, seeded noise and bias),
     with model error foot_pressure drop-outs and delay (_make_sensor_msgs). Stops the node (SIGTERM, bounded, then SIGKILL) and writes
     the report (everything run_open_loop.py reports, plus "node", "protocol", "plan_summary").
+
+Odometry: the node's nav_msgs/Odometry on `odom` is logged by stamp next to the true pose at the
+same t_k; the report's "odometry" says how far the estimate drifted from the truth (both taken
+relative to their poses at the first logged tick, the estimate turned by the yaw between the two
+starting poses): at the end of the run and the largest over it.
 
 QoS: /clock RELIABLE keep last 1 (a reliable writer also matches best-effort readers);
 foot_pressure BEST_EFFORT keep last 5; joint_states RELIABLE keep last 10; joint_trajectory and
@@ -84,6 +90,10 @@ NONDETERMINISTIC_KEYS = ("wall_time_s", "realtime_factor", "run_info")
 
 NODE_NAME = "pta_walker"
 IMU_TOPIC = "imu"
+# The frame the simulator's true pose hangs from on /tf (the MuJoCo world), and the suffix of
+# the robot's root link in that tree: world -> base_link_true, beside the node's odom -> base_link.
+TRUE_PARENT = "world"
+TRUE_SUFFIX = "_true"
 STATE_TOPIC = f"{NODE_NAME}/state"
 PHASE_STAND = 0
 
@@ -233,6 +243,8 @@ class LockstepRun:
         self._imu_msg = None
         self.dropped = {"foot_pressure": 0, "imu": 0}
         self.base_frame = urdf_info.load(opts.urdf).root_link()
+        self.odom_log: dict[int, tuple] = {}      # stamp ns -> (position, quaternion xyzw)
+        self.true_log: dict[int, tuple] = {}
         self.wall = {"setup_s": 0.0, "discovery_s": 0.0, "lockstep_s": 0.0, "waiting_for_node_s": 0.0}
 
     # -- ROS entities -------------------------------------------------------------------------
@@ -268,6 +280,13 @@ class LockstepRun:
         self.sub_traj = n.create_subscription(JointTrajectory, "joint_trajectory", self._on_traj,
                                               qos(R, 10))
         self.sub_state = n.create_subscription(WalkState, STATE_TOPIC, self._on_state, qos(R, 10))
+        from nav_msgs.msg import Odometry
+        from tf2_msgs.msg import TFMessage
+        from geometry_msgs.msg import TransformStamped
+        self._msg.update(TFMessage=TFMessage, TransformStamped=TransformStamped)
+        self.pub_tf = n.create_publisher(TFMessage, "/tf", qos(R, 100))
+        self.sub_odom = n.create_subscription(Odometry, "odom", self._on_odom, qos(R, 10))
+        self.root_link = self.sim.m.body(self.sim.sm.base_body).name
 
     def _ros_down(self):
         import rclpy
@@ -289,6 +308,28 @@ class LockstepRun:
             self.future_windows += 1
         else:
             self.windows[ns] = msg
+
+    def _on_odom(self, msg):
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        self.odom_log[_ns(msg.header.stamp)] = ((p.x, p.y, p.z), (q.x, q.y, q.z, q.w))
+
+    def _true_pose(self):
+        """The root link's pose in the MuJoCo world: position, quaternion (x, y, z, w)."""
+        b = self.sim.sm.base_body
+        p, q = self.sim.d.xpos[b], self.sim.d.xquat[b]      # MuJoCo: w, x, y, z
+        return (float(p[0]), float(p[1]), float(p[2])), (float(q[1]), float(q[2]), float(q[3]),
+                                                         float(q[0]))
+
+    def _true_tf(self, stamp):
+        (px, py, pz), (qx, qy, qz, qw) = self._true_pose()
+        t = self._msg["TransformStamped"]()
+        t.header.stamp = stamp
+        t.header.frame_id = TRUE_PARENT
+        t.child_frame_id = self.root_link + TRUE_SUFFIX
+        t.transform.translation.x, t.transform.translation.y, t.transform.translation.z = px, py, pz
+        r = t.transform.rotation
+        r.x, r.y, r.z, r.w = qx, qy, qz, qw
+        return self._msg["TFMessage"](transforms=[t])
 
     def _on_state(self, msg):
         ns = _ns(msg.header.stamp)
@@ -349,6 +390,8 @@ class LockstepRun:
         js.effort = _darray(tau)
         clock = self._msg["Clock"]()
         clock.clock = stamp
+        self.true_log[t_ns] = self._true_pose()
+        self._tf = self._true_tf(stamp)
         return fps, js, clock
 
     def _publish(self, fps, js, clock, with_state=True):
@@ -358,6 +401,8 @@ class LockstepRun:
             self.pub_imu.publish(self._imu_msg)
         if with_state and self.pub_js.get_subscription_count() > 0:
             self.pub_js.publish(js)
+        if with_state:
+            self.pub_tf.publish(self._tf)
         self.pub_clock.publish(clock)
 
     # -- phases ---------------------------------------------------------------------------
@@ -629,6 +674,11 @@ class LockstepRun:
                         "settings": sim.cfg["imu"],
                         "gyro_bias_radps": sim.imu.gyro_bias.tolist(),
                         "accel_bias_mps2": sim.imu.accel_bias.tolist()}
+        # up to the end of the walk (the run goes on standing for stand_after_s, so every
+        # estimate until then has arrived); without one, a second before the last tick
+        end = (self.walk_finished_at if self.walk_finished_at is not None
+               else max(self.true_log, default=0) * 1e-9 - 1.0)
+        extra["odometry"] = odometry_drift(self.odom_log, self.true_log, round(end * 1e9))
         rep = sim.report(extra)
         # the report's own sim/wall figures are the physics loop's: replace them by the run's
         rep.update({k: extra[k] for k in ("sim_time_s", "wall_time_s", "realtime_factor",
@@ -652,6 +702,44 @@ class LockstepRun:
                         pr["node_step_index"] = log[i]["step_index"]
                         pr["node_time_in_phase_s"] = log[i]["time_in_phase"]
         return rep
+
+
+def _yaw(q) -> float:
+    x, y, z, w = q
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def odometry_drift(odom: dict, truth: dict, end_ns: int) -> dict:
+    """The node's odometry against the true pose at the same stamps up to `end_ns` (the
+    estimates of the last ticks may still be on their way when a run ends: left out, so that a
+    run's figures do not depend on that). Each is taken relative to its pose at the first
+    common stamp, the estimate's displacement turned by the yaw between the two starting poses;
+    position error in 3-D, yaw error wrapped to (-pi, pi]."""
+    stamps = sorted(ns for ns in set(odom) & set(truth) if ns <= end_ns)
+    if not stamps:
+        return {"samples": 0}
+    (p0o, q0o), (p0t, q0t) = odom[stamps[0]], truth[stamps[0]]
+    turn = _yaw(q0t) - _yaw(q0o)
+    c, s = math.cos(turn), math.sin(turn)
+    worst_p = worst_y = 0.0
+    for ns in stamps:
+        (po, qo), (pt, qt) = odom[ns], truth[ns]
+        dx, dy, dz = (po[i] - p0o[i] for i in range(3))
+        est = (c * dx - s * dy, s * dx + c * dy, dz)
+        tru = tuple(pt[i] - p0t[i] for i in range(3))
+        err_p = math.dist(est, tru)
+        err_xyz = tuple(e - t for e, t in zip(est, tru))
+        d_yaw = (_yaw(qt) - _yaw(q0t)) - (_yaw(qo) - _yaw(q0o))
+        err_y = abs(math.atan2(math.sin(d_yaw), math.cos(d_yaw)))
+        worst_p, worst_y = max(worst_p, err_p), max(worst_y, err_y)
+    return {
+        "samples": len(stamps),
+        "first_t": stamps[0] * 1e-9, "last_t": stamps[-1] * 1e-9,
+        "distance_walked_m": math.dist(truth[stamps[-1]][0][:2], truth[stamps[0]][0][:2]),
+        "final_position_error_m": err_p, "final_yaw_error_deg": math.degrees(err_y),
+        "final_error_xyz_m": list(err_xyz),
+        "max_position_error_m": worst_p, "max_yaw_error_deg": math.degrees(worst_y),
+    }
 
 
 @dataclasses.dataclass
