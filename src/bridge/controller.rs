@@ -56,6 +56,17 @@ impl<T> Latest<T> {
         self.arrivals.get(i).copied().unwrap_or(now)
     }
 
+    /// When `batch[i]` arrived, on the walker's time base: `t` (the tick's walker time, node
+    /// time `now`) less how long ago it arrived.
+    pub fn arrived_at(&self, i: usize, now: Time, t: f64) -> f64 {
+        let ago = now.to_nanos() - self.arrival(i, now).to_nanos();
+        if ago > 0 {
+            t - ago as f64 * 1e-9
+        } else {
+            t
+        }
+    }
+
     /// Seconds since the newest sample, on the node's clock.
     pub fn age(&self, now: Time) -> Option<f64> {
         self.received_at

@@ -264,8 +264,7 @@ impl WalkerController {
             (Side::Right, &inputs.foot_right),
         ] {
             for (i, m) in input.batch.iter().enumerate() {
-                let ago = now.to_nanos() - input.arrival(i, now).to_nanos();
-                let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+                let arrived = input.arrived_at(i, now, t);
                 match self.walker.accept_pressure(side, arrived, &m.forces) {
                     Ok(()) => self.forces.set(side, &m.forces),
                     Err(e) => {
@@ -284,8 +283,7 @@ impl WalkerController {
             (Side::Right, &inputs.wrench_right),
         ] {
             for (i, m) in input.batch.iter().enumerate() {
-                let ago = now.to_nanos() - input.arrival(i, now).to_nanos();
-                let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+                let arrived = input.arrived_at(i, now, t);
                 let (f, tq) = (&m.wrench.force, &m.wrench.torque);
                 let sensors = &self.walker.model().leg(side).sensors;
                 let forces = match wrench_cop([f.x, f.y, f.z], [tq.x, tq.y, tq.z], height) {
@@ -308,8 +306,7 @@ impl WalkerController {
             }
         }
         for (i, m) in inputs.joint_states.batch.iter().enumerate() {
-            let ago = now.to_nanos() - inputs.joint_states.arrival(i, now).to_nanos();
-            let arrived = if ago > 0 { t - ago as f64 * 1e-9 } else { t };
+            let arrived = inputs.joint_states.arrived_at(i, now, t);
             match joint_positions(self.walker.model(), m) {
                 Ok(q) => self.measured = Some((arrived, q)),
                 Err(e) => {
@@ -428,7 +425,7 @@ impl WalkerController {
     fn odometry_and_markers(&mut self, now: Time, t: f64, out: &mut Outputs) {
         let p = self.walker.requested_params();
         let (timeout, min_force) = (p.sensors.timeout, p.sensors.min_force);
-        let o = p.odometry.clone();
+        let o = &p.odometry;
         let rate = p.markers.rate_hz;
         let s = self.walker.status();
         if o.enabled {
@@ -456,7 +453,7 @@ impl WalkerController {
             let period = (1e9 / rate).round() as i64;
             let due = self.next_markers.is_none_or(|next| ns >= next);
             if due {
-                let next = self.next_markers.map_or(ns, |n| n) + period;
+                let next = self.next_markers.unwrap_or(ns) + period;
                 self.next_markers = Some(if next <= ns { ns + period } else { next });
                 out.markers = Some(self.markers.build(
                     now,
