@@ -61,13 +61,25 @@ pub(super) fn timed_touchdown(
     }
 }
 
-/// The landing bias learns from where the swing foot's command was when it touched.
-fn learn_landing(ctx: &TickContext, st: &mut TickState, swing: Side, local: f64) {
+/// A touchdown, `local` seconds into the single support: reported, and the landing bias
+/// learns from where the swing foot's command was.
+fn record_touchdown(
+    ctx: &TickContext,
+    st: &mut TickState,
+    swing: Side,
+    kind: Touchdown,
+    local: f64,
+) {
     let z = st.plan.timeline.current().phase.feet[swing.index()]
         .eval(local)
         .p
         .z();
     st.plan.landing_bias.learn(&ctx.params.contact, swing, z);
+    st.events.push(Event::Touchdown {
+        side: swing,
+        kind,
+        at: local,
+    });
 }
 
 /// The swing foot touched down before the end of its phase (`Early` or `Late`): the single
@@ -79,17 +91,12 @@ pub(super) fn touchdown_now(
     kind: Touchdown,
     local: f64,
 ) -> Ended {
-    learn_landing(ctx, st, swing, local);
+    record_touchdown(ctx, st, swing, kind, local);
     if kind == Touchdown::Early {
         st.counters.early_touchdowns += 1;
     } else {
         st.counters.late_touchdowns += 1;
     }
-    st.events.push(Event::Touchdown {
-        side: swing,
-        kind,
-        at: local,
-    });
     st.plan.timeline.current_mut().phase.duration = local.max(1e-6);
     drop_lookahead(st);
     Ended {
@@ -107,12 +114,7 @@ pub(super) fn touchdown_at_end(
     kind: Touchdown,
     local: f64,
 ) -> Ended {
-    learn_landing(ctx, st, swing, local);
-    st.events.push(Event::Touchdown {
-        side: swing,
-        kind,
-        at: local,
-    });
+    record_touchdown(ctx, st, swing, kind, local);
     if kind == Touchdown::Late {
         st.counters.late_touchdowns += 1;
     }
