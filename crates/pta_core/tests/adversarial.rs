@@ -86,6 +86,9 @@ struct Case {
     jump_every: u32,
     jump: f64,
     seconds: f64,
+    /// The opt-in touchdown aids on: the swing's slow approach (gait.approach_height) and the
+    /// learned landing bias (contact.landing_bias_gain).
+    touchdown_aids: bool,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -96,15 +99,17 @@ fn case() -> impl Strategy<Value = Case> {
         prop_oneof![Just(0u32), 20u32..400],
         0.006f64..0.4,
         8.0f64..16.0,
+        any::<bool>(),
     )
         .prop_map(
-            |(stream, magnitude, seed, jump_every, jump, seconds)| Case {
+            |(stream, magnitude, seed, jump_every, jump, seconds, touchdown_aids)| Case {
                 stream,
                 magnitude,
                 seed,
                 jump_every,
                 jump,
                 seconds,
+                touchdown_aids,
             },
         )
 }
@@ -164,6 +169,10 @@ fn feed(w: &mut Walker, case: &Case, t: f64, tick: u64, rng: &mut Lcg) {
 fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
     let mut p = testing::bundled_params().expect("params");
     p.command.walk_on_start = false;
+    if case.touchdown_aids {
+        p.gait.approach_height = 0.004;
+        p.contact.landing_bias_gain = 0.5;
+    }
     let model_arc = Arc::new(model.clone());
     let mut w = Walker::new(model_arc, p.clone(), 0.0).expect("walker");
     w.walk_steps(
@@ -276,15 +285,22 @@ fn the_measured_streams_are_safe() {
         Stream::Flicker { period: 1 },
         Stream::Flicker { period: 7 },
     ] {
-        let case = Case {
-            stream,
-            magnitude: 4,
-            seed: 1,
-            jump_every: 0,
-            jump: 0.0,
-            seconds: 16.0,
-        };
-        let bad = check_stream(&model, &case);
-        assert!(bad.is_empty(), "{stream:?}: {}", bad.join("; "));
+        for touchdown_aids in [false, true] {
+            let case = Case {
+                stream,
+                magnitude: 4,
+                seed: 1,
+                jump_every: 0,
+                jump: 0.0,
+                seconds: 16.0,
+                touchdown_aids,
+            };
+            let bad = check_stream(&model, &case);
+            assert!(
+                bad.is_empty(),
+                "{stream:?} (touchdown aids {touchdown_aids}): {}",
+                bad.join("; ")
+            );
+        }
     }
 }
