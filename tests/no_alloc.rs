@@ -73,13 +73,23 @@ fn tick_core_allocates_nothing() {
 fn walker_tick_allocates_nothing_in_steady_walking() {
     let (model, mut p) = common::setup();
     p.command.walk_on_start = true;
+    let mut odometry = pta_core::LeggedOdometry::new(&model);
     let mut w = Walker::new(model, p, 0.0).expect("walker");
     let dt = 0.005;
     let mut t = 0.0;
+    // The legged odometry the node runs after each tick, on the walker's output.
+    let odometry_tick = |odometry: &mut pta_core::LeggedOdometry, w: &Walker, t: f64| {
+        let s = w.status();
+        let feet = [s.targets.feet[0].p, s.targets.feet[1].p];
+        odometry
+            .update(w.model(), t, s.support, &s.joints.q, feet)
+            .time
+    };
     // Into steady walking: the start and the first step (buffers grow to their size here).
     while t < 8.2 {
         common::feed(&mut w, t);
         w.tick(t);
+        odometry_tick(&mut odometry, &w, t);
         t += dt;
     }
     let steps_before = w.tick(t).step;
@@ -90,6 +100,7 @@ fn walker_tick_allocates_nothing_in_steady_walking() {
         for _ in 0..1800 {
             common::feed(&mut w, t);
             last = w.tick(t).step;
+            odometry_tick(&mut odometry, &w, t);
             t += dt;
         }
     });
@@ -97,5 +108,8 @@ fn walker_tick_allocates_nothing_in_steady_walking() {
         last >= steps_before + 2,
         "walked from step {steps_before} to {last}"
     );
-    assert_eq!(n, 0, "{n} allocations in 1800 walking ticks");
+    assert_eq!(
+        n, 0,
+        "{n} allocations in 1800 walking ticks and their odometry updates"
+    );
 }
