@@ -85,8 +85,13 @@ import ros_harness  # noqa: E402  (loopback-only discovery, domain leases, NodeP
 EXIT_OK, EXIT_FELL, EXIT_BAD_INPUT, EXIT_NODE = 0, 1, 2, 3
 
 # Report keys that depend on the machine's speed or on this particular process; everything else
-# in a report is a function of the scenario, the node and the simulator alone.
-NONDETERMINISTIC_KEYS = ("wall_time_s", "realtime_factor", "run_info")
+# in a report is a function of the scenario, the node and the simulator alone. "odometry" is
+# among them: the node's odometry uses the measured joints of the newest joint_states it has
+# at a tick, and whether the sample published for t_k arrived before the node ticked at t_k is
+# a race the lockstep does not close (the walker's own inputs, foot_pressure and /clock, it
+# does); its figures can differ in the last digits from run to run (a CI run of the batch
+# determinism test showed it).
+NONDETERMINISTIC_KEYS = ("wall_time_s", "realtime_factor", "run_info", "odometry")
 
 NODE_NAME = "pta_walker"
 IMU_TOPIC = "imu"
