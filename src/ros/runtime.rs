@@ -248,30 +248,6 @@ fn period_of(rate_hz: f64) -> Duration {
     Duration::from_secs_f64(1.0 / rate_hz.clamp(1e-3, 1e6))
 }
 
-/// The `inputs` diagnostics of one subscription: its publishers, what it received and
-/// superseded, what could not be decoded, and the newest sample's age.
-fn input_values<M: 'static + serde::de::DeserializeOwned, T>(
-    sub: &TopicSubscription<M>,
-    node: &RosNode,
-    latest: &Latest<T>,
-    now: Time,
-) -> [KeyValue; 5] {
-    let name = sub.topic();
-    [
-        KeyValue::new(format!("{name}.publishers"), sub.publishers(node)),
-        KeyValue::new(format!("{name}.received"), latest.total),
-        KeyValue::new(format!("{name}.superseded"), latest.superseded),
-        KeyValue::new(format!("{name}.undecodable"), sub.undecodable()),
-        KeyValue::new(
-            format!("{name}.age_s"),
-            latest
-                .age(now)
-                .map(|a| format!("{a:.3}"))
-                .unwrap_or_else(|| "never".into()),
-        ),
-    ]
-}
-
 impl Runtime {
     /// Creates the topics of design.md §5 on `node`.
     pub fn new(mut node: RosNode, cfg: RuntimeConfig) -> Result<Self, NodeError> {
@@ -855,22 +831,82 @@ impl Runtime {
                 KeyValue::new("rosout_dropped", self.node.logger().dropped()),
             ],
         }];
+        let input = |name: &str,
+                     sub_pubs: usize,
+                     l_total: u64,
+                     superseded: u64,
+                     bad: u64,
+                     age: Option<f64>| {
+            [
+                KeyValue::new(format!("{name}.publishers"), sub_pubs),
+                KeyValue::new(format!("{name}.received"), l_total),
+                KeyValue::new(format!("{name}.superseded"), superseded),
+                KeyValue::new(format!("{name}.undecodable"), bad),
+                KeyValue::new(
+                    format!("{name}.age_s"),
+                    age.map(|a| format!("{a:.3}"))
+                        .unwrap_or_else(|| "never".into()),
+                ),
+            ]
+        };
         let mut values = Vec::new();
-        let (i, node) = (&self.inputs, &self.node);
+        let i = &self.inputs;
         if let Some(sub) = &self.foot_left {
-            values.extend(input_values(sub, node, &i.foot_left, now));
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.foot_left.total,
+                i.foot_left.superseded,
+                sub.undecodable(),
+                i.foot_left.age(now),
+            ));
         }
         if let Some(sub) = &self.foot_right {
-            values.extend(input_values(sub, node, &i.foot_right, now));
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.foot_right.total,
+                i.foot_right.superseded,
+                sub.undecodable(),
+                i.foot_right.age(now),
+            ));
         }
         if let Some(sub) = &self.wrench_left {
-            values.extend(input_values(sub, node, &i.wrench_left, now));
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.wrench_left.total,
+                i.wrench_left.superseded,
+                sub.undecodable(),
+                i.wrench_left.age(now),
+            ));
         }
         if let Some(sub) = &self.wrench_right {
-            values.extend(input_values(sub, node, &i.wrench_right, now));
+            values.extend(input(
+                sub.topic(),
+                sub.publishers(&self.node),
+                i.wrench_right.total,
+                i.wrench_right.superseded,
+                sub.undecodable(),
+                i.wrench_right.age(now),
+            ));
         }
-        values.extend(input_values(&self.cmd_vel, node, &i.cmd_vel, now));
-        values.extend(input_values(&self.joint_states, node, &i.joint_states, now));
+        values.extend(input(
+            self.cmd_vel.topic(),
+            self.cmd_vel.publishers(&self.node),
+            i.cmd_vel.total,
+            i.cmd_vel.superseded,
+            self.cmd_vel.undecodable(),
+            i.cmd_vel.age(now),
+        ));
+        values.extend(input(
+            self.joint_states.topic(),
+            self.joint_states.publishers(&self.node),
+            i.joint_states.total,
+            i.joint_states.superseded,
+            self.joint_states.undecodable(),
+            i.joint_states.age(now),
+        ));
         status.push(DiagnosticStatus {
             level: DiagnosticStatus::OK,
             name: format!("{fqn}: inputs"),

@@ -22,7 +22,7 @@ FQN = f"/{NODE}"
 STATUS = f"{FQN}: node name"
 LOG_INFO, LOG_ERROR = 20, 40
 DIAG_OK, DIAG_ERROR = 0, 2
-START_TIMEOUT = 30.0     # process start + DDS discovery (a loaded CI machine once took > 15 s)
+START_TIMEOUT = 15.0     # process start + DDS discovery
 DETECT_TIMEOUT = 10.0    # an announcement reaches the node, the next 1 Hz diagnostics
 
 
