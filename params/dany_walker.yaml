@@ -56,6 +56,14 @@ pta_walker:
       settle_time: 0.03             # s to bring an early-landed foot to rest
       landing_bias_gain: 0.0        # share of a touchdown's height error learned per landing (0: off)
       landing_bias_max: 0.006       # m: larger touchdown height errors are terrain, not the robot
+      foothold_check: false         # judge a sole landed off the planned ground; re-place it if only part is supported
+      foothold_height: 0.004        # m: only touchdowns this far off the planned ground are judged
+      foothold_cop_x: 0.015         # m: CoP outside the ellipse of these half-axes about the sole
+      foothold_cop_y: 0.015         #   centre: only the toe, heel or an edge is supported
+      foothold_time: 0.04           # s the CoP must stay there to reject the foothold
+      foothold_load: 0.4            # share of the weight on the landed sole that accepts it
+      foothold_retries: 2           # re-placements of one foot before a foothold is kept
+      foothold_margin: 0.01         # m: clearance of the re-placed sole from the supported part
     # Measured-ZMP feedback onto the hip.
     feedback:
       enabled: true

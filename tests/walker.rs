@@ -40,6 +40,33 @@ struct Sim {
     ground: Ground,
     cop_dx: f64,
     sag: f64,
+    /// Where each sole's CoP is instead of `cop_dx`, from its centre's x (a sole across an
+    /// edge carries its load on the supported part).
+    cop_at: Option<fn(f64) -> f64>,
+}
+
+/// A 1 cm block whose edge runs across the walking direction at x = `BLOCK_EDGE`, and how a
+/// sole rests on it: a sole any part of which is over the block rests on the block's top; its
+/// CoP is the middle of the part of it that the block supports (uniform pressure there).
+const BLOCK_EDGE: f64 = 0.11;
+const SOLE_HALF: f64 = 0.05;
+
+fn block_top(x: f64, _: f64) -> f64 {
+    if x + SOLE_HALF > BLOCK_EDGE {
+        0.01
+    } else {
+        0.0
+    }
+}
+
+/// The CoP ahead of the centre of a sole centred at `x` on `block_top`'s ground.
+fn block_cop(x: f64) -> f64 {
+    let back = (BLOCK_EDGE - x).clamp(-SOLE_HALF, SOLE_HALF);
+    if x + SOLE_HALF > BLOCK_EDGE {
+        0.5 * (back + SOLE_HALF)
+    } else {
+        0.0
+    }
 }
 
 impl Sim {
@@ -93,7 +120,10 @@ impl Sim {
                 0.0
             };
             // Toe pair at +0.04, heel at -0.04: toe share a puts the CoP at 0.08 a - 0.04.
-            let a = ((self.cop_dx + 0.04) / 0.08).clamp(0.0, 1.0);
+            let dx = self
+                .cop_at
+                .map_or(self.cop_dx, |c| c(feet[side.index()].p.x()));
+            let a = ((dx + 0.04) / 0.08).clamp(0.0, 1.0);
             let forces = [0.5 * a * f, 0.5 * a * f, (1.0 - a) * f];
             w.accept_pressure(side, t, &forces).expect("valid forces");
         }
@@ -234,6 +264,7 @@ fn bad_pressure_messages_are_dropped_and_counted() {
         ground: flat,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     run(&mut w, Some(&sim), 0.0, 2.0);
     assert!(w.status().sensors_live);
@@ -279,6 +310,7 @@ fn stale_sensors_turn_open_loop_and_back() {
         ground: flat,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let ev = run(&mut w, Some(&sim), 0.0, 1.0);
     assert!(ev.iter().any(|(_, e)| *e == Event::SensorsLive(true)));
@@ -361,6 +393,7 @@ fn early_touchdown_ends_the_swing_on_higher_ground() {
         ground: raised_under_second_step,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let events = run(&mut w, Some(&sim), 0.0, 20.0);
     assert!(touchdowns(&events, Touchdown::Early) >= 1, "{events:?}");
@@ -399,6 +432,7 @@ fn late_touchdown_keeps_descending_on_lower_ground() {
         ground: lowered_under_second_step,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert!(
@@ -439,6 +473,7 @@ fn descent_into_nothing_is_bounded() {
         ground: cliff,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 25.0);
     assert_eq!(touchdowns(&events, Touchdown::NoContact), 1, "{events:?}");
@@ -470,6 +505,7 @@ fn descent_ends_where_the_legs_end() {
         ground: cliff,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let (events, lowest) = run_lowest(&mut w, Some(&sim), 0.0, 40.0);
     let limited: Vec<_> = events
@@ -540,6 +576,7 @@ fn zmp_feedback_moves_the_hip_against_the_error_within_bounds() {
         ground: flat,
         cop_dx: 0.04,
         sag: 0.0,
+        cop_at: None,
     };
     let mut min_offset: f64 = 0.0;
     let mut t = 0.0;
@@ -579,6 +616,7 @@ fn the_walker_is_deterministic() {
         ground: raised_under_second_step,
         cop_dx: 0.01,
         sag: 0.0,
+        cop_at: None,
     };
     let mut a = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
     let mut b = Walker::new(model, p, 0.0).expect("walker");
@@ -726,6 +764,7 @@ fn a_bounce_after_an_early_touchdown_is_not_a_second_touchdown() {
         ground: raised_under_second_step,
         cop_dx: 0.0,
         sag: 0.0,
+        cop_at: None,
     };
     let mut events = Vec::new();
     let mut bounce_at: Option<f64> = None;
@@ -803,6 +842,7 @@ fn touchdown_speeds(p: Params, model: Arc<RobotModel>, sag: f64, steps: u32) -> 
         ground: flat,
         cop_dx: 0.0,
         sag,
+        cop_at: None,
     };
     let mut speeds = Vec::new();
     let mut t = 0.0;
@@ -879,4 +919,115 @@ fn the_landing_bias_learns_how_low_the_soles_run() {
     for side in Side::BOTH {
         assert_eq!(w.landing_bias().bias(side), 0.0);
     }
+}
+
+/// Steps of `w` as (time, event) for the foothold events.
+fn footholds(ev: &[(f64, Event)]) -> Vec<(f64, Event)> {
+    ev.iter()
+        .filter(|(_, e)| matches!(e, Event::FootholdRejected { .. }))
+        .copied()
+        .collect()
+}
+
+#[test]
+fn a_sole_landed_across_a_block_edge_is_lifted_and_re_placed_off_it() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    p.contact.foothold_check = true;
+    let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+    let sim = Sim {
+        ground: block_top,
+        cop_dx: 0.0,
+        sag: 0.0,
+        cop_at: Some(block_cop),
+    };
+    let events = run(&mut w, Some(&sim), 0.0, 40.0);
+    // The first step lands about 0.09 ahead with its front half on the block: rejected. Each
+    // rejection moves the foot back by 2 (h - c) + margin (h: half the sole's length, c: the
+    // CoP's distance ahead of its centre), which takes the sole just off the block.
+    let f = footholds(&events);
+    assert!(!f.is_empty(), "{events:?}");
+    let Event::FootholdRejected { side, .. } = f[0].1 else {
+        unreachable!()
+    };
+    assert_eq!(side, Side::Right);
+    for (t, e) in &f {
+        let Event::FootholdRejected { cop, shift, .. } = *e else {
+            unreachable!()
+        };
+        assert!(cop.x() > p.contact.foothold_cop_x, "{t}: CoP {cop:?}");
+        let shift = shift.expect("re-placed");
+        let expected = 2.0 * (SOLE_HALF - cop.x()) + p.contact.foothold_margin;
+        assert!(
+            (shift.x() + expected).abs() < 1e-6 && shift.y().abs() < 1e-9,
+            "{t}: {shift:?}, expected {expected}"
+        );
+    }
+    assert_eq!(w.counters().foot_replacements as usize, f.len());
+    // The walk goes on: its three commanded steps, plus the re-placements, end in a stand on
+    // footholds the check accepts (off the block, or with most of the sole on it).
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    assert_eq!(w.counters().steps, 3 + f.len() as u64);
+    for foot in w.status().targets.feet {
+        assert!(
+            block_cop(foot.p.x()) <= p.contact.foothold_cop_x + 1e-9,
+            "{foot:?}"
+        );
+    }
+    assert!(w.last_fault().is_none(), "{:?}", w.last_fault());
+    // C1 through the rejection and the re-placement.
+    let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+    let jump = velocity_jumps(&mut w, &sim, 0.0, 40.0);
+    assert!(
+        jump < 1e-3,
+        "velocity jumps by {jump} m/s beyond its acceleration"
+    );
+    // Off (the default), the same landing is kept.
+    p.contact.foothold_check = false;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let events = run(&mut w, Some(&sim), 0.0, 40.0);
+    assert!(footholds(&events).is_empty());
+    assert_eq!(w.counters().steps, 3);
+}
+
+#[test]
+fn a_sole_fully_on_raised_ground_is_kept_and_re_placements_are_bounded() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    p.contact.foothold_check = true;
+    // Fully supported on the 1 cm rise (CoP at the centre): judged, and accepted.
+    let sim = Sim {
+        ground: raised_under_second_step,
+        cop_dx: 0.0,
+        sag: 0.0,
+        cop_at: None,
+    };
+    let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+    let events = run(&mut w, Some(&sim), 0.0, 20.0);
+    assert!(touchdowns(&events, Touchdown::Early) >= 1);
+    assert!(footholds(&events).is_empty(), "{:?}", footholds(&events));
+    // Every landing on the rise reads its load at the toe: each is rejected and re-placed
+    // `contact.foothold_retries` times, then kept; the walk still ends.
+    let sim = Sim {
+        ground: raised_under_second_step,
+        cop_dx: 0.04,
+        sag: 0.0,
+        cop_at: None,
+    };
+    p.contact.foothold_retries = 2;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let events = run(&mut w, Some(&sim), 0.0, 60.0);
+    let f = footholds(&events);
+    let kept = f
+        .iter()
+        .filter(|(_, e)| matches!(e, Event::FootholdRejected { shift: None, .. }))
+        .count();
+    assert!(kept >= 1, "{f:?}");
+    assert_eq!(w.status().phase, PhaseKind::Stand);
+    assert_eq!(
+        w.counters().foot_replacements as usize + kept,
+        f.len(),
+        "{f:?}"
+    );
+    assert!(w.counters().foot_replacements as usize <= 2 * (kept + 3));
 }

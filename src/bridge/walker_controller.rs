@@ -388,15 +388,22 @@ impl WalkerController {
                     )),
                     PhaseKind::Double => self.log.debug(&format!("step {step}: double support")),
                 },
-                Event::Touchdown { side, kind, at } => match kind {
+                Event::Touchdown {
+                    side,
+                    kind,
+                    at,
+                    height,
+                } => match kind {
                     Touchdown::Early => self.log.info(&format!(
-                        "{side} foot touched down early, {at:.3} s into the swing: higher ground"
+                        "{side} foot touched down early, {at:.3} s into the swing: higher ground{}",
+                        height_note(height)
                     )),
                     Touchdown::LateSearch => self.log.info(&format!(
                         "{side} foot found no ground at the planned height: descending"
                     )),
                     Touchdown::Late => self.log.info(&format!(
-                        "{side} foot touched down late, {at:.3} s into the swing: lower ground"
+                        "{side} foot touched down late, {at:.3} s into the swing: lower ground{}",
+                        height_note(height)
                     )),
                     Touchdown::NoContact => self.log.warn(&format!(
                         "{side} foot found no ground within contact.late_descent_max: stopping here (a new cmd_vel walks on)"
@@ -409,6 +416,22 @@ impl WalkerController {
                     depth * 1e3,
                     asked * 1e3
                 )),
+                Event::FootholdRejected { side, cop, shift } => {
+                    let (x, y) = (cop.x() * 1e3, cop.y() * 1e3);
+                    match shift {
+                        Some(d) => self.log.warn(&format!(
+                            "{side} foothold rejected: its CoP stayed at ({x:.0}, {y:.0}) mm \
+                             in the sole frame, only that part of the sole is supported; \
+                             re-placing the foot {:.0} mm forward, {:.0} mm left",
+                            d.x() * 1e3,
+                            d.y() * 1e3
+                        )),
+                        None => self.log.warn(&format!(
+                            "{side} foothold rejected (CoP at ({x:.0}, {y:.0}) mm in the sole \
+                             frame) but kept: contact.foothold_retries re-placements used up"
+                        )),
+                    }
+                }
                 Event::SensorsLive(true) => self.log.info("foot pressure live: closed loop"),
                 Event::SensorsLive(false) => self.log.warn(&format!(
                     "no fresh foot pressure for {} s: walking open loop",
@@ -660,6 +683,8 @@ impl Controller for WalkerController {
             KeyValue::new("unreachable_setpoints", c.unreachable_setpoints),
             KeyValue::new("rate_limited_setpoints", c.rate_limited_setpoints),
             KeyValue::new("synchronous_searches", c.synchronous_searches),
+            KeyValue::new("foot_replacements", c.foot_replacements),
+            KeyValue::new("footholds_kept", c.footholds_kept),
             KeyValue::new("landing_bias_left_m", f(w.landing_bias().bias(Side::Left))),
             KeyValue::new(
                 "landing_bias_right_m",
@@ -699,5 +724,14 @@ impl Controller for WalkerController {
             hardware_id: w.model().name.clone(),
             values,
         }]
+    }
+}
+
+/// ", N mm above/below the planned ground" for a touchdown's log line (empty when unknown).
+fn height_note(height: Option<f64>) -> String {
+    match height {
+        Some(h) if h >= 0.0 => format!(", {:.1} mm above the planned ground", h * 1e3),
+        Some(h) => format!(", {:.1} mm below the planned ground", -h * 1e3),
+        None => String::new(),
     }
 }

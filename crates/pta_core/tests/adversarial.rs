@@ -86,8 +86,9 @@ struct Case {
     jump_every: u32,
     jump: f64,
     seconds: f64,
-    /// The opt-in touchdown aids on: the swing's slow approach (gait.approach_height) and the
-    /// learned landing bias (contact.landing_bias_gain).
+    /// The opt-in touchdown aids on: the swing's slow approach (gait.approach_height), the
+    /// learned landing bias (contact.landing_bias_gain) and the foothold check with its
+    /// re-placements (contact.foothold_check).
     touchdown_aids: bool,
 }
 
@@ -172,6 +173,7 @@ fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
     if case.touchdown_aids {
         p.gait.approach_height = 0.004;
         p.contact.landing_bias_gain = 0.5;
+        p.contact.foothold_check = true;
     }
     let model_arc = Arc::new(model.clone());
     let mut w = Walker::new(model_arc, p.clone(), 0.0).expect("walker");

@@ -95,6 +95,25 @@ pub struct ContactParams {
     pub landing_bias_gain: f64,
     /// Largest touchdown height error taken as the robot's (larger ones are terrain) [m].
     pub landing_bias_max: f64,
+    /// Judge each landed sole before trusting it with the weight (and re-place it if only part
+    /// of it is supported).
+    pub foothold_check: bool,
+    /// Only a touchdown this much higher or lower than its planned ground is judged [m].
+    pub foothold_height: f64,
+    /// The landed sole's CoP more than this far ahead of or behind its centre: only the toe or
+    /// the heel is supported [m].
+    pub foothold_cop_x: f64,
+    /// The landed sole's CoP more than this far to either side of its centre: only one edge is
+    /// supported [m].
+    pub foothold_cop_y: f64,
+    /// How long the CoP must stay beyond those bounds to reject the foothold [s].
+    pub foothold_time: f64,
+    /// Share of the robot's weight on the landed sole at which the foothold is accepted.
+    pub foothold_load: f64,
+    /// Re-placements of one foot before a foothold is kept as it is.
+    pub foothold_retries: u32,
+    /// Clearance the re-placed sole keeps from where the rejected one was supported [m].
+    pub foothold_margin: f64,
 }
 
 /// Measured-ZMP feedback onto the hip.

@@ -1,6 +1,6 @@
 //! What a tick reports besides its status: the events of the tick and the running counters.
 
-use crate::frames::{Side, Support};
+use crate::frames::{Odom, Point2, Side, Sole, Support, Vector2};
 use crate::gait::trajectory::PhaseKind;
 
 /// How a swing ended.
@@ -33,6 +33,9 @@ pub enum Event {
         kind: Touchdown,
         /// Time into the single support.
         at: f64,
+        /// The swing foot's commanded height at the touchdown above the ground its landing
+        /// was planned on [m] (a step up is positive; None where no contact was made).
+        height: Option<f64>,
     },
     /// The search for lower ground is shorter than `contact.late_descent_max` (`asked`): at
     /// `depth` below the planned landing the legs end (the planning IK's limits).
@@ -40,6 +43,14 @@ pub enum Event {
         side: Side,
         depth: f64,
         asked: f64,
+    },
+    /// The landed foot's foothold was rejected: its sensors' CoP stayed at `cop` (sole frame),
+    /// only part of the sole is supported. `shift`: the foot is lifted and re-placed that far
+    /// (odom); None: out of re-placements, the foothold is kept.
+    FootholdRejected {
+        side: Side,
+        cop: Point2<Sole>,
+        shift: Option<Vector2<Odom>>,
     },
     SensorsLive(bool),
     ParamsApplied,
@@ -69,4 +80,8 @@ pub struct Counters {
     /// Steps whose design search had to be finished inside one tick (a command or gait change
     /// shortly before the step boundary).
     pub synchronous_searches: u64,
+    /// Landed feet lifted and re-placed because only part of the sole was supported.
+    pub foot_replacements: u64,
+    /// Footholds rejected but kept, the foot's re-placements used up.
+    pub footholds_kept: u64,
 }

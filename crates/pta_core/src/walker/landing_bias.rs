@@ -42,14 +42,12 @@ impl LandingBias {
     }
 
     /// `side` touched down with its command at height `z`: learns from it and returns the
-    /// measured error (None when no landing was expected, or the bias is off).
+    /// measured error, the commanded height at touchdown minus the expected ground (None when no
+    /// landing was expected).
     pub(super) fn learn(&mut self, c: &ContactParams, side: Side, z: f64) -> Option<f64> {
         let ground = self.expected[side.index()].take()?;
-        if c.landing_bias_gain <= 0.0 {
-            return None;
-        }
         let error = z - ground;
-        if error.abs() <= c.landing_bias_max {
+        if c.landing_bias_gain > 0.0 && error.abs() <= c.landing_bias_max {
             let b = &mut self.bias[side.index()];
             *b += c.landing_bias_gain * (error - *b);
         }
@@ -101,7 +99,8 @@ mod tests {
         assert_eq!(b.learn(&c, Side::Left, 0.004), None);
         c.landing_bias_gain = 0.0;
         b.expect(Side::Left, 0.0);
-        assert_eq!(b.learn(&c, Side::Left, 0.004), None);
+        // Off: the touchdown's height error is still measured, and nothing is learned.
+        assert_eq!(b.learn(&c, Side::Left, 0.004), Some(0.004));
         assert_eq!(b, LandingBias::default());
     }
 }

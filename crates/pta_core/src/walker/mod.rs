@@ -28,6 +28,7 @@ pub(crate) mod contact;
 pub(crate) mod context;
 pub(crate) mod events;
 pub(crate) mod feedback;
+pub(crate) mod foothold;
 pub(crate) mod landing_bias;
 pub(crate) mod mode;
 pub(crate) mod optimize;

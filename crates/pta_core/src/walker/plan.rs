@@ -20,6 +20,10 @@ pub struct Planner {
     separation: f64,
     /// How much higher than the expected ground each foot's landing is commanded.
     pub(super) landing_bias: LandingBias,
+    /// Re-placements of the foot being judged since it landed from a commanded step.
+    pub(super) foot_replacements: u32,
+    /// The single support planned is a re-placement (its landing is judged as another try).
+    pub(super) replacing: bool,
 }
 
 impl Planner {
@@ -31,6 +35,8 @@ impl Planner {
             last_report: None,
             separation,
             landing_bias: LandingBias::default(),
+            foot_replacements: 0,
+            replacing: false,
         }
     }
 

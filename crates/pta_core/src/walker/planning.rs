@@ -2,11 +2,12 @@
 //! stops and stands onto the [`Planner`](super::plan::Planner)'s timeline.
 
 use super::context::{TickContext, TickState};
+use super::foothold::replacement_shift;
 use super::optimize::{DesignSearch, StepReport};
 use super::timeline::Scheduled;
 use crate::config::Params;
-use crate::frames::Side;
-use crate::gait::planner::{self, StepStart};
+use crate::frames::{Odom, Point2, Side, Sole, Vector2};
+use crate::gait::planner::{self, StepCommand, StepStart};
 use crate::gait::trajectory::{CartesianTargets, PhaseKind, Traj3};
 use crate::robot::{Kinematics, RobotModel};
 
@@ -180,4 +181,76 @@ pub fn plan_after_single(
 pub fn plan_stand(st: &mut TickState, last: &Scheduled, end: &CartesianTargets) {
     let stand = planner::stand(end.hip.p, [end.feet[0].p, end.feet[1].p], last.phase.step);
     st.plan.timeline.push(Scheduled::new(last.end(), stand));
+}
+
+/// Re-places the foot `side`, whose foothold was rejected `local` seconds into the double
+/// support `cur` with its sensors' CoP at `cop` (sole frame): the double support ends now and
+/// what was planned after it goes; a re-placement step follows, its double support moving the
+/// weight back onto the other foot (from the hip's present state, C1) and its single support
+/// lifting `side` and setting it down off the part of the sole that was supported (or, where
+/// that would bring the feet closer than their nominal separation, all onto it), within the
+/// command's step bounds. The re-placement is not one of the walk's commanded steps: the step
+/// that was planned after the double support is planned again after it. Returns the shift of
+/// the landing from where the foot stands [m, odom].
+pub fn plan_replacement(
+    ctx: &TickContext,
+    st: &mut TickState,
+    cur: &Scheduled,
+    local: f64,
+    side: Side,
+    cop: Point2<Sole>,
+) -> Vector2<Odom> {
+    let c = &ctx.params.contact;
+    let sole = &ctx.model.leg(side).sole;
+    let now = cur.phase.eval(local);
+    let stance = side.other();
+    let here = now.feet[side.index()].p;
+    let stance_pos = now.feet[stance.index()].p;
+    let separation = st.plan.separation();
+    let cmd_for = |shift: Vector2<Odom>| {
+        let to = [here.x() + shift.x(), here.y() + shift.y()];
+        // The footstep rule: `lateral` moves the foot out from its nominal place beside the
+        // stance foot (by twice the lateral step), never in.
+        let nominal_y = stance_pos.y() + side.sign() * separation;
+        let out = ((to[1] - nominal_y) * side.sign()).max(0.0);
+        let m = &ctx.params.command;
+        StepCommand {
+            length: (to[0] - stance_pos.x()).clamp(-m.max_step_length, m.max_step_length),
+            lateral: (0.5 * out).min(m.max_lateral_step) * side.sign(),
+        }
+    };
+    let applied = |cmd: StepCommand| {
+        let to = planner::footstep(stance, stance_pos, separation, cmd);
+        Vector2::<Odom>::new(to.x() - here.x(), to.y() - here.y())
+    };
+    let away = replacement_shift(sole, cop, c.foothold_margin, false);
+    let mut cmd = cmd_for(away);
+    // Sideways towards the other foot is not allowed: if that leaves less than half of the
+    // move, the foot goes all onto the supported part instead.
+    if applied(cmd).coords.norm() < 0.5 * away.coords.norm() {
+        cmd = cmd_for(replacement_shift(sole, cop, c.foothold_margin, true));
+    }
+    let start = StepStart {
+        hip: now.hip,
+        feet: [Traj3::hold(now.feet[0].p), Traj3::hold(now.feet[1].p)],
+        kind: PhaseKind::Double,
+        stance,
+        step: cur.phase.step + 1,
+        landing_bias: 0.0,
+    };
+    let mut search = DesignSearch::new(ctx.model, &ctx.params.gait, start, cmd, separation);
+    search.run(ctx.model, st.kin, usize::MAX);
+    let report = search.report();
+    st.plan.timeline.current_mut().phase.duration = local.max(1e-6);
+    drop_lookahead(st);
+    st.plan.search = None;
+    let (ds, ss) = planner::plan_step(&ctx.params.gait, &start, cmd, separation, &report.design);
+    st.plan
+        .landing_bias
+        .expect(side, ss.feet[side.index()].end().p.z());
+    let t0 = cur.t0 + local.max(1e-6);
+    st.plan.timeline.push(Scheduled::new(t0, ds));
+    st.plan.timeline.push(Scheduled::new(t0 + ds.duration, ss));
+    st.plan.replacing = true;
+    applied(cmd)
 }

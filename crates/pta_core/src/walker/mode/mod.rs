@@ -7,7 +7,9 @@
 //! Starting ──> SingleSupport ──> DoubleSupport ──> SingleSupport ... ──> Stopping ──> Standing
 //! SingleSupport ──(early / on-time touchdown, no ground)──> SwingEnded
 //! SingleSupport ──(no contact at the planned end)──> LateDescent ──(touchdown, no ground)──> SwingEnded
-//! SwingEnded ──(the phase ends)──> DoubleSupport | Stopping
+//! SwingEnded ──(the phase ends)──> DoubleSupport (judging the landed foot's foothold) | Stopping
+//! DoubleSupport ──(foothold rejected: re-place the foot)──> DoubleSupport (weight back)
+//!               ──> SingleSupport (the re-placement) ──> ...
 //! ```
 //!
 //! New behaviours (re-placing a foot, a catch step, a safe stop) are new variants here with
@@ -34,7 +36,7 @@ use swing::Ended;
 pub use swing_ended::SwingEnded;
 
 use super::context::{TickContext, TickState};
-use super::events::Event;
+use super::events::{Event, Touchdown};
 use super::timeline::{Scheduled, MAX_PHASES};
 use crate::frames::Support;
 use crate::gait::trajectory::PhaseKind;
@@ -123,7 +125,7 @@ impl Mode {
         match (s.phase.kind, s.phase.support) {
             (PhaseKind::Stand, _) => Mode::Standing(Standing::default()),
             (PhaseKind::Start, _) => Mode::Starting(Starting),
-            (PhaseKind::Double, _) => Mode::DoubleSupport(DoubleSupport),
+            (PhaseKind::Double, _) => Mode::DoubleSupport(DoubleSupport::default()),
             (PhaseKind::Stop, _) => Mode::Stopping(Stopping),
             (PhaseKind::Single, Support::Single(stance)) => {
                 Mode::SingleSupport(SingleSupport::new(stance.other(), s.phase.duration))
@@ -131,7 +133,7 @@ impl Mode {
             (PhaseKind::Single, Support::Both) => {
                 // The planner makes every single support with one stance foot.
                 debug_assert!(false, "a single support on both feet");
-                Mode::DoubleSupport(DoubleSupport)
+                Mode::DoubleSupport(DoubleSupport::default())
             }
         }
     }
@@ -184,7 +186,7 @@ impl Mode {
                 continue;
             }
             if ctx.t >= cur.end() && st.plan.timeline.len() > 1 {
-                self = self.phase_ended(st);
+                self = self.phase_ended(ctx, st);
                 continue;
             }
             break;
@@ -215,15 +217,39 @@ impl Mode {
                 swing::timed_touchdown(ctx, st, e.swing(), cur, local);
                 Decided::unchanged(Mode::SwingEnded(e))
             }
+            Mode::DoubleSupport(d) => {
+                if ctx.sensors.live() {
+                    d.decide(ctx, st, cur, local)
+                } else {
+                    Decided::unchanged(Mode::DoubleSupport(d))
+                }
+            }
             other => Decided::unchanged(other),
         }
     }
 
     /// The current phase has ended: the next one becomes current, with its mode.
-    fn phase_ended(self, st: &mut TickState) -> Mode {
-        if let Mode::Standing(s) = self {
-            s.hand_over(st);
+    fn phase_ended(self, ctx: &TickContext, st: &mut TickState) -> Mode {
+        if matches!(self, Mode::SwingEnded(_)) && !std::mem::take(&mut st.plan.replacing) {
+            // A landing from a commanded step: its foot has all its re-placements.
+            st.plan.foot_replacements = 0;
         }
+        let landed = match self {
+            Mode::Standing(s) => {
+                s.hand_over(st);
+                None
+            }
+            // Judged only where the ground was not where the landing was planned: on the
+            // planned ground a foothold is what the walk was designed on.
+            Mode::SwingEnded(e)
+                if e.how() != Touchdown::NoContact
+                    && e.height()
+                        .is_some_and(|h| h.abs() > ctx.params.contact.foothold_height) =>
+            {
+                Some(e.swing())
+            }
+            _ => None,
+        };
         st.plan.timeline.pop_front();
         let next = *st.plan.timeline.current();
         if next.phase.kind == PhaseKind::Single {
@@ -234,6 +260,12 @@ impl Mode {
             support: next.phase.support,
             step: next.phase.step,
         });
-        Mode::of(&next)
+        match (landed, next.phase.kind) {
+            // The foot that has just landed is judged as the weight comes onto it.
+            (Some(side), PhaseKind::Double) => {
+                Mode::DoubleSupport(DoubleSupport::after_landing(side))
+            }
+            _ => Mode::of(&next),
+        }
     }
 }

@@ -95,6 +95,7 @@ impl SingleSupport {
                 side: swing,
                 kind: Touchdown::LateSearch,
                 at: local,
+                height: None,
             });
             return Swing::Descending(descent);
         }

@@ -57,29 +57,32 @@ pub(super) fn timed_touchdown(
             side: swing,
             kind: Touchdown::Timed,
             at: cur.phase.duration,
+            height: None,
         });
     }
 }
 
 /// A touchdown, `local` seconds into the single support: reported, and the landing bias
-/// learns from where the swing foot's command was.
+/// learns from where the swing foot's command was. Returns the touchdown's height error.
 fn record_touchdown(
     ctx: &TickContext,
     st: &mut TickState,
     swing: Side,
     kind: Touchdown,
     local: f64,
-) {
+) -> Option<f64> {
     let z = st.plan.timeline.current().phase.feet[swing.index()]
         .eval(local)
         .p
         .z();
-    st.plan.landing_bias.learn(&ctx.params.contact, swing, z);
+    let height = st.plan.landing_bias.learn(&ctx.params.contact, swing, z);
     st.events.push(Event::Touchdown {
         side: swing,
         kind,
         at: local,
+        height,
     });
+    height
 }
 
 /// The swing foot touched down before the end of its phase (`Early` or `Late`): the single
@@ -91,7 +94,7 @@ pub(super) fn touchdown_now(
     kind: Touchdown,
     local: f64,
 ) -> Ended {
-    record_touchdown(ctx, st, swing, kind, local);
+    let height = record_touchdown(ctx, st, swing, kind, local);
     if kind == Touchdown::Early {
         st.counters.early_touchdowns += 1;
     } else {
@@ -100,7 +103,7 @@ pub(super) fn touchdown_now(
     st.plan.timeline.current_mut().phase.duration = local.max(1e-6);
     drop_lookahead(st);
     Ended {
-        ended: SwingEnded::new(swing, kind),
+        ended: SwingEnded::new(swing, kind, height),
         replanned: true,
     }
 }
@@ -114,12 +117,12 @@ pub(super) fn touchdown_at_end(
     kind: Touchdown,
     local: f64,
 ) -> Ended {
-    record_touchdown(ctx, st, swing, kind, local);
+    let height = record_touchdown(ctx, st, swing, kind, local);
     if kind == Touchdown::Late {
         st.counters.late_touchdowns += 1;
     }
     Ended {
-        ended: SwingEnded::new(swing, kind),
+        ended: SwingEnded::new(swing, kind, height),
         replanned: false,
     }
 }
@@ -135,6 +138,7 @@ pub(super) fn no_ground(ctx: &TickContext, st: &mut TickState, swing: Side, loca
         side: swing,
         kind: Touchdown::NoContact,
         at: local,
+        height: None,
     });
     let gait = &ctx.params.gait;
     let half = 0.5 * gait.single_support_duration;
@@ -174,7 +178,7 @@ pub(super) fn no_ground(ctx: &TickContext, st: &mut TickState, swing: Side, loca
     st.request.stop();
     drop_lookahead(st);
     Ended {
-        ended: SwingEnded::new(swing, Touchdown::NoContact),
+        ended: SwingEnded::new(swing, Touchdown::NoContact, None),
         replanned: true,
     }
 }

@@ -9,11 +9,12 @@ use crate::frames::Side;
 pub struct SwingEnded {
     swing: Side,
     how: Touchdown,
+    height: Option<f64>,
 }
 
 impl SwingEnded {
-    pub(super) fn new(swing: Side, how: Touchdown) -> SwingEnded {
-        SwingEnded { swing, how }
+    pub(super) fn new(swing: Side, how: Touchdown, height: Option<f64>) -> SwingEnded {
+        SwingEnded { swing, how, height }
     }
 
     /// The side of the foot that swung.
@@ -24,5 +25,11 @@ impl SwingEnded {
     /// How the swing ended.
     pub fn how(&self) -> Touchdown {
         self.how
+    }
+
+    /// The touchdown's height above the ground the landing was planned on [m] (None without
+    /// contact, or without a planned landing).
+    pub fn height(&self) -> Option<f64> {
+        self.height
     }
 }
