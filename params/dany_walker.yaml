@@ -60,6 +60,7 @@ pta_walker:
       foothold_height: 0.004        # m: only touchdowns this far off the planned ground are judged
       foothold_cop_x: 0.015         # m: CoP outside the ellipse of these half-axes about the sole
       foothold_cop_y: 0.015         #   centre: only the toe, heel or an edge is supported
+      foothold_cop_inward: 0.013    # m: the ellipse's centre, inward of the sole centre
       foothold_time: 0.04           # s the CoP must stay there to reject the foothold
       foothold_load: 0.4            # share of the weight on the landed sole that accepts it
       foothold_retries: 2           # re-placements of one foot before a foothold is kept

@@ -182,6 +182,7 @@ impl Params {
                 foothold_height: 0.004,
                 foothold_cop_x: 0.015,
                 foothold_cop_y: 0.015,
+                foothold_cop_inward: 0.013,
                 foothold_time: 0.04,
                 foothold_load: 0.4,
                 foothold_retries: 2,

@@ -160,6 +160,8 @@ param_table! {
      "half-axis ahead/behind of the ellipse about the sole centre outside which a landed sole's CoP means only part of the sole (its toe, heel or an edge) is supported [m]"),
     ("contact.foothold_cop_y", [contact.foothold_cop_y], f64, r(0.001, 0.5), false,
      "half-axis to the sides of that ellipse [m]"),
+    ("contact.foothold_cop_inward", [contact.foothold_cop_inward], f64, r(-0.5, 0.5), false,
+     "that ellipse's centre lies this far inward (towards the other foot) of the sole centre: where the CoP of a fully supported sole is as the double support loads it [m]"),
     ("contact.foothold_time", [contact.foothold_time], f64, r(0.0, 1.0), false,
      "how long the landed sole's CoP must stay beyond those bounds to reject the foothold [s]"),
     ("contact.foothold_load", [contact.foothold_load], f64, r(0.05, 1.0), false,

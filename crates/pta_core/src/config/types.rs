@@ -106,6 +106,9 @@ pub struct ContactParams {
     /// The landed sole's CoP more than this far to either side of its centre: only one edge is
     /// supported [m].
     pub foothold_cop_y: f64,
+    /// The ellipse's centre lies this far inward of the sole's centre: where a fully
+    /// supported sole's CoP is as the double support loads it (the inner edges carry it) [m].
+    pub foothold_cop_inward: f64,
     /// How long the CoP must stay beyond those bounds to reject the foothold [s].
     pub foothold_time: f64,
     /// Share of the robot's weight on the landed sole at which the foothold is accepted.

@@ -2,12 +2,14 @@
 //! only through the sole's force sensors).
 //!
 //! As the double support after a touchdown brings the weight onto the landed sole, a sole
-//! resting on ground under all of it carries that weight near its centre (on flat ground the
-//! bundled robot's landed-sole CoP stays within about 1.2 cm ahead/behind and 1.7 cm to the
-//! side of the centre until it carries half the weight). A sole resting across an edge (a
+//! resting on ground under all of it carries that weight near its centre, shifted inward
+//! (during a double support the inner edges carry more: on flat ground the bundled robot's
+//! landed-sole CoP stays 1.2 cm behind to 0.7 cm ahead of the centre and 1.0-1.7 cm inward
+//! of it until it carries half the weight). A sole resting across an edge (a
 //! block under its toe, its heel on a plate, a corner under one side) carries it where it is
 //! supported: its CoP stays at the toe, the heel or one side. A CoP that stays outside the
-//! ellipse of half-axes `contact.foothold_cop_x` / `_y` about the centre for
+//! ellipse of half-axes `contact.foothold_cop_x` / `_y` about a point
+//! `contact.foothold_cop_inward` inward of the centre for
 //! `contact.foothold_time` while the sole carries less than `contact.foothold_load` of the
 //! weight rejects the foothold; reaching that load with the CoP inside accepts it.
 //!
@@ -80,6 +82,8 @@ impl FootholdCheck {
         let beyond = match cop {
             Some(p) if force >= c.touchdown_force => {
                 let (cx, cy) = model.leg(self.side).sole.centre();
+                // Inward: towards the other foot, -y for the left sole.
+                let cy = cy - self.side.sign() * c.foothold_cop_inward;
                 let (ex, ey) = (
                     (p.x() - cx) / c.foothold_cop_x,
                     (p.y() - cy) / c.foothold_cop_y,
