@@ -11,7 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use pta_walker::msgs::{to_wire_bytes, Clock, Header, JointState, Time, WrenchStamped};
+use pta_walker::msgs::{to_wire_bytes, Clock, Header, Imu, JointState, Time, WrenchStamped};
 use pta_walker::ros::param_wire::to_raw;
 use ros2_client::parameters::raw::Parameter;
 use ros2_client::rcl_interfaces::{
@@ -98,6 +98,14 @@ fn main() {
         effort: vec![0.0; 10],
     };
     write(&dir, "joint_states_cdr", &both(&js));
+    // the base link's IMU as the simulator publishes it: pitched 0.1 rad, turning.
+    let mut imu = Imu::default();
+    imu.header.frame_id = "base_link".into();
+    imu.orientation.y = 0.05f64.sin();
+    imu.orientation.w = 0.05f64.cos();
+    imu.angular_velocity.y = 0.3;
+    imu.linear_acceleration.z = 9.81;
+    write(&dir, "imu_cdr", &both(&imu));
     let mut w = WrenchStamped::default();
     w.wrench.force.z = 10.0;
     w.wrench.torque.y = -0.1;

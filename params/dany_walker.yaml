@@ -91,6 +91,15 @@ pta_walker:
       sole_target_frames: false     # true: the planned soles as l_sole_target / r_sole_target
     markers:
       rate_hz: 5.0                  # ~/markers (MarkerArray) per second; 0: off
+    fall:                           # fall prediction and the safe halt
+      enabled: true
+      tilt: 0.5                     # rad: pelvis tilt (imu), now or horizon ahead, that predicts a fall
+      horizon: 0.1                  # s
+      edge_margin: 0.002            # m: without an imu, the measured ZMP this close to the edge ...
+      edge_time: 0.0                # s: ... this long predicts a fall; 0: off
+      crouch: 0.02                  # m the halt lowers the hip
+      halt_duration: 0.3            # s
+      imu_timeout: 0.1              # s
     record_path: ""                 # rosbag2 MCAP recording of all topics; empty: off
     realtime:
       priority: 0                   # SCHED_FIFO 1-99 for the control loop, memory locked; 0: off

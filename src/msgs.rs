@@ -433,6 +433,20 @@ pub struct JointState {
 }
 ros_message!(JointState, "sensor_msgs", "JointState");
 
+/// `sensor_msgs/msg/Imu` (the simulator publishes one at the base link). A covariance's
+/// element 0 of -1 means that quantity is not given (REP 145).
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Imu {
+    pub header: Header,
+    pub orientation: Quaternion,
+    pub orientation_covariance: [f64; 9],
+    pub angular_velocity: Vector3,
+    pub angular_velocity_covariance: [f64; 9],
+    pub linear_acceleration: Vector3,
+    pub linear_acceleration_covariance: [f64; 9],
+}
+ros_message!(Imu, "sensor_msgs", "Imu");
+
 // ---------------------------------------------------------------- rosgraph_msgs
 
 /// `rosgraph_msgs/msg/Clock`.
@@ -556,6 +570,7 @@ impl WalkState {
     pub const PHASE_SINGLE_SUPPORT: u8 = 2;
     pub const PHASE_DOUBLE_SUPPORT: u8 = 3;
     pub const PHASE_STOP: u8 = 4;
+    pub const PHASE_HALT: u8 = 5;
     pub const SUPPORT_BOTH: u8 = 0;
     pub const SUPPORT_LEFT: u8 = 1;
     pub const SUPPORT_RIGHT: u8 = 2;

@@ -28,8 +28,8 @@ use serde::Serialize;
 use crate::bridge::param_table::ParamSet;
 use crate::bridge::{CollectLog, Controller, Inputs, Latest, Outputs, TickInfo, WalkerController};
 use crate::msgs::{
-    from_wire_bytes, to_wire_bytes, FootPressure, JointState, JointTrajectory, PointStamped, Time,
-    Twist, WalkState, WrenchStamped,
+    from_wire_bytes, to_wire_bytes, FootPressure, Imu, JointState, JointTrajectory, PointStamped,
+    Time, Twist, WalkState, WrenchStamped,
 };
 use crate::ros::runtime::{
     RECORD_INPUT_ARRIVAL, RECORD_METADATA, RECORD_PARAM_CHANGE, RECORD_TOPIC_PREFIX,
@@ -64,6 +64,7 @@ pub struct TopicRoles {
     pub wrench_left: Option<String>,
     pub wrench_right: Option<String>,
     pub joint_states: Option<String>,
+    pub imu: Option<String>,
     pub tf: Option<String>,
     pub odom: Option<String>,
     pub markers: Option<String>,
@@ -91,6 +92,7 @@ impl TopicRoles {
             wrench_left: opt("wrench_left"),
             wrench_right: opt("wrench_right"),
             joint_states: opt("joint_states"),
+            imu: opt("imu"),
             tf: opt("tf"),
             odom: opt("odom"),
             markers: opt("markers"),
@@ -503,6 +505,7 @@ struct Group {
     wrench_left: Vec<(WrenchStamped, u64)>,
     wrench_right: Vec<(WrenchStamped, u64)>,
     joint_states: Vec<(JointState, u64)>,
+    imu: Vec<(Imu, u64)>,
     trajectory: Option<Vec<u8>>,
     state: Option<Vec<u8>>,
     zmp: Option<Vec<u8>>,
@@ -525,6 +528,7 @@ impl Group {
             && self.wrench_left.is_empty()
             && self.wrench_right.is_empty()
             && self.joint_states.is_empty()
+            && self.imu.is_empty()
             && self.trajectory.is_none()
             && self.bad_inputs.is_empty()
     }
@@ -687,6 +691,7 @@ impl Replayer {
         feed(&mut self.inputs.wrench_left, g.wrench_left);
         feed(&mut self.inputs.wrench_right, g.wrench_right);
         feed(&mut self.inputs.joint_states, g.joint_states);
+        feed(&mut self.inputs.imu, g.imu);
         let info = TickInfo {
             index: tick,
             now,
@@ -885,7 +890,8 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                     || topic == tp.cmd_vel
                     || is(&tp.wrench_left)
                     || is(&tp.wrench_right)
-                    || is(&tp.joint_states);
+                    || is(&tp.joint_states)
+                    || is(&tp.imu);
                 let is_output = topic == tp.joint_trajectory
                     || topic == tp.state
                     || topic == tp.zmp
@@ -955,6 +961,15 @@ pub fn replay(path: &Path, opts: &ReplayOptions) -> Result<ReplayReport, ReplayE
                         log_time,
                         arrived,
                         &mut group.joint_states,
+                        &mut group.bad_inputs,
+                    );
+                } else if is(&tp.imu) {
+                    decode_input(
+                        &data,
+                        topic,
+                        log_time,
+                        arrived,
+                        &mut group.imu,
                         &mut group.bad_inputs,
                     );
                 } else if topic == tp.foot_left {

@@ -62,6 +62,10 @@ const EXPECTED: &[(&str, &str)] = &[
         "sensor_msgs/msg/JointState",
         "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e",
     ),
+    (
+        "sensor_msgs/msg/Imu",
+        "RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b",
+    ),
 ];
 
 #[test]

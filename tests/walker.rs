@@ -1031,3 +1031,149 @@ fn a_sole_fully_on_raised_ground_is_kept_and_re_placements_are_bounded() {
     );
     assert!(w.counters().foot_replacements as usize <= 2 * (kept + 3));
 }
+
+impl Sim {
+    /// Flat ground, the CoP under the sole centres, the servos as the node assumes.
+    fn flat() -> Sim {
+        Sim {
+            ground: flat,
+            cop_dx: 0.0,
+            sag: 0.0,
+            cop_at: None,
+        }
+    }
+}
+
+/// Quaternion (x, y, z, w) of a pitch by `a` [rad].
+fn pitched(a: f64) -> [f64; 4] {
+    [0.0, (0.5 * a).sin(), 0.0, (0.5 * a).cos()]
+}
+
+#[test]
+fn a_predicted_fall_halts_the_walk_feet_down_hip_lowered_and_it_resumes_only_after_a_zero_command()
+{
+    let (model, mut p) = setup();
+    walking(&mut p, 0);
+    let crouch = p.fall.crouch;
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let sim = Sim::flat();
+    let mut t = 0.0;
+    // Walk upright until the middle of the second step's swing.
+    loop {
+        sim.feed(&mut w, t);
+        w.accept_imu(t, pitched(0.02), [0.0; 3]).expect("imu");
+        let s = w.tick(t).clone();
+        assert_eq!(w.counters().falls_predicted, 0);
+        if s.phase == PhaseKind::Single && s.step >= 2 && s.time_in_phase > 0.5 * s.phase_duration {
+            break;
+        }
+        t += DT;
+        assert!(t < 30.0, "never reached the second swing");
+    }
+    let Support::Single(stance) = w.status().support else {
+        panic!("not in single support");
+    };
+    let swing = stance.other();
+    let swing_z = w.status().targets.feet[swing.index()].p.z();
+    let stance_at = w.status().targets.feet[stance.index()].p;
+    assert!(swing_z > 0.01, "the swing foot is up: {swing_z}");
+    let steps = w.counters().steps;
+    let unreachable = w.counters().unreachable_setpoints;
+    // The pelvis tips forward at 2 rad/s from 0.3 rad.
+    t += DT;
+    sim.feed(&mut w, t);
+    w.accept_imu(t, pitched(0.3), [0.0, 2.0, 0.0]).expect("imu");
+    let s = w.tick(t).clone();
+    assert!(
+        w.events()
+            .iter()
+            .any(|e| matches!(e, Event::FallPredicted(pta_core::FallCause::Tilt { .. }))),
+        "{:?}",
+        w.events()
+    );
+    assert_eq!(s.phase, PhaseKind::Halt);
+    assert!(s.halted.is_some() && w.counters().falls_predicted == 1);
+    let hip_z = s.targets.hip.p.z();
+    // The halt: C1, the swing foot comes down, the hip lowers; then a stand.
+    let mut prev = s.targets;
+    let mut worst: f64 = 0.0;
+    let end = t + 3.0;
+    let mut cmds_ignored = 0;
+    while t < end {
+        t += DT;
+        sim.feed(&mut w, t);
+        w.accept_imu(t, pitched(0.02), [0.0; 3]).expect("imu");
+        // A command stream that keeps asking to walk does not walk a halted robot.
+        w.set_command(0.05, 0.0);
+        cmds_ignored += 1;
+        let s = w.tick(t).targets;
+        for (a, b) in [
+            (prev.hip, s.hip),
+            (prev.feet[0], s.feet[0]),
+            (prev.feet[1], s.feet[1]),
+        ] {
+            let dv = (b.v - a.v).coords.norm();
+            worst = worst.max(dv - a.a.coords.norm().max(b.a.coords.norm()) * DT);
+        }
+        prev = s;
+    }
+    assert!(
+        worst < 1e-3,
+        "velocity jumps by {worst} m/s beyond its acceleration"
+    );
+    let s = w.status().clone();
+    assert_eq!(
+        s.phase,
+        PhaseKind::Stand,
+        "after {cmds_ignored} walk commands"
+    );
+    assert_eq!(w.counters().steps, steps, "no step after the halt");
+    // The stance foot stayed; the swing foot came down to the ground its step was planned on
+    // (the stance foot's level: this ground is flat).
+    let f = s.targets.feet;
+    assert_eq!(f[stance.index()].p, stance_at);
+    assert!(
+        (f[swing.index()].p.z() - stance_at.z()).abs() < 1e-9,
+        "both feet on the ground: {f:?}"
+    );
+    assert!(
+        (s.targets.hip.p.z() - (hip_z - crouch)).abs() < 1e-9,
+        "hip {} lowered by {crouch} from {hip_z}",
+        s.targets.hip.p.z()
+    );
+    assert_eq!(w.counters().unreachable_setpoints, unreachable);
+    assert!(w.halted().is_some() && w.status().halted.is_some());
+    // A zero command re-arms; the next command walks again.
+    w.set_command(0.0, 0.0);
+    assert!(w.halted().is_none());
+    w.set_command(0.05, 0.0);
+    let events = run(&mut w, Some(&sim), t, t + 6.0);
+    assert!(w.counters().steps > steps, "{events:?}");
+    assert!(w.status().halted.is_none());
+}
+
+#[test]
+fn without_an_imu_or_with_an_upright_one_nothing_halts() {
+    let (model, mut p) = setup();
+    walking(&mut p, 4);
+    let sim = Sim::flat();
+    for imu in [false, true] {
+        let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+        let mut t = 0.0;
+        while t < 20.0 {
+            sim.feed(&mut w, t);
+            if imu {
+                // Swaying 10 degrees at 0.5 Hz: well inside fall.tilt.
+                let a = 0.17 * (std::f64::consts::PI * t).sin();
+                let rate = 0.17 * std::f64::consts::PI * (std::f64::consts::PI * t).cos();
+                w.accept_imu(t, pitched(a), [0.0, rate, 0.0]).expect("imu");
+            }
+            w.tick(t);
+            t += DT;
+        }
+        assert_eq!(w.counters().falls_predicted, 0);
+        assert_eq!(w.counters().steps, 4, "imu {imu}");
+        assert_eq!(w.status().phase, PhaseKind::Stand);
+        assert_eq!(w.status().tilt.is_some(), imu);
+    }
+}

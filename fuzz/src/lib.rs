@@ -12,7 +12,9 @@ use pta_core::{Params, RobotModel};
 use pta_walker::bridge::param_table::ParamTable;
 use pta_walker::bridge::walker_controller::{param_specs, params_from_set, validator};
 use pta_walker::bridge::{CollectLog, Controller, Inputs, TickInfo, WalkerController};
-use pta_walker::msgs::{from_wire_bytes, Clock, FootPressure, JointState, Time, Twist, WrenchStamped};
+use pta_walker::msgs::{
+    from_wire_bytes, Clock, FootPressure, Imu, JointState, Time, Twist, WrenchStamped,
+};
 use pta_walker::ros::clock::{SimClock, TickGrid};
 use pta_walker::ros::param_requests as requests;
 use ros2_client::rcl_interfaces::{
@@ -163,6 +165,19 @@ pub fn joint_states_cdr(data: &[u8]) {
     };
     let inputs = Inputs {
         joint_states: latest(m, Time::ZERO),
+        ..Inputs::default()
+    };
+    tick_with(&inputs, None);
+}
+
+/// `sensor_msgs/Imu` on `imu`: decoded, then through a controller tick (frame and orientation
+/// checks, the trunk's tilt and rate).
+pub fn imu_cdr(data: &[u8]) {
+    let Ok(m) = from_wire_bytes::<Imu>(data) else {
+        return;
+    };
+    let inputs = Inputs {
+        imu: latest(m, Time::ZERO),
         ..Inputs::default()
     };
     tick_with(&inputs, None);

@@ -8,9 +8,12 @@ uint8 PHASE_START = 1
 uint8 PHASE_SINGLE_SUPPORT = 2
 uint8 PHASE_DOUBLE_SUPPORT = 3
 uint8 PHASE_STOP = 4
-# PHASE_START: weight shift from a stand; PHASE_STOP: final double support into a stand.
+uint8 PHASE_HALT = 5
+# PHASE_START: weight shift from a stand; PHASE_STOP: final double support into a stand;
+# PHASE_HALT: the walk halted because a fall was predicted (feet down, hip lowered; a stand
+# follows, and a new walk needs a zero command first; /diagnostics says why).
 uint8 phase
-# stand, start, single, double or stop
+# stand, start, single, double, stop or halt
 string phase_name
 
 uint8 SUPPORT_BOTH = 0

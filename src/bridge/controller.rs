@@ -3,7 +3,7 @@
 
 use crate::bridge::param_table::ParamSet;
 use crate::msgs::{
-    DiagnosticStatus, FootPressure, JointState, JointTrajectory, MarkerArray, Odometry,
+    DiagnosticStatus, FootPressure, Imu, JointState, JointTrajectory, MarkerArray, Odometry,
     PointStamped, TFMessage, Time, Twist, WalkState, WrenchStamped,
 };
 use ros_args::ParamValue;
@@ -82,6 +82,8 @@ pub struct Inputs {
     pub cmd_vel: Latest<Twist>,
     /// Measured joints (optional: the odometry uses them when they are fresh).
     pub joint_states: Latest<JointState>,
+    /// The base link's IMU (optional: fall prediction uses it when it is fresh).
+    pub imu: Latest<Imu>,
     /// The soles' force/torque sensors (with `sensors.force_input: wrench`).
     pub wrench_left: Latest<WrenchStamped>,
     pub wrench_right: Latest<WrenchStamped>,

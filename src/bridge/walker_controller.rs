@@ -11,7 +11,7 @@ use super::odometry::{joint_positions, odometry_message, tf_message};
 use super::param_table::{ParamSet, ParamSpec, Validator};
 use super::params::{from_core_value, NODE_INT_PARAMS, NODE_PARAMS};
 use crate::msgs::{
-    DiagnosticStatus, Duration as RosDuration, Header, JointTrajectory, JointTrajectoryPoint,
+    DiagnosticStatus, Duration as RosDuration, Header, Imu, JointTrajectory, JointTrajectoryPoint,
     KeyValue, Point, PointStamped, Time, Vector3, WalkState,
 };
 use pta_core::{
@@ -23,9 +23,9 @@ use ros_args::{LogSeverity, ParamValue};
 
 /// The parameter groups this node owns: an override in one of them that names no parameter
 /// is a typo and stops start-up (rclcpp would only warn).
-pub const GROUPS: [&str; 10] = [
+pub const GROUPS: [&str; 11] = [
     "robot", "sensors", "control", "gait", "contact", "feedback", "servo", "command", "odometry",
-    "markers",
+    "markers", "fall",
 ];
 
 /// The declared parameters, from the descriptor table, with the bundled values as defaults.
@@ -172,6 +172,7 @@ pub struct WalkerController {
     /// Whether the last odometry update used the measured joints.
     odometry_measured: bool,
     rejected_joint_states: u64,
+    rejected_imu: u64,
     rejected_wrench: u64,
     forces: SoleForces,
     markers: MarkerBuilder,
@@ -206,6 +207,7 @@ impl WalkerController {
             measured: None,
             odometry_measured: false,
             rejected_joint_states: 0,
+            rejected_imu: 0,
             rejected_wrench: 0,
             forces: SoleForces::default(),
             markers: MarkerBuilder::default(),
@@ -315,6 +317,13 @@ impl WalkerController {
                 }
             }
         }
+        for (i, m) in inputs.imu.batch.iter().enumerate() {
+            let arrived = inputs.imu.arrived_at(i, now, t);
+            if let Err(e) = self.accept_imu(arrived, m) {
+                self.rejected_imu += 1;
+                self.reject(format!("imu: {e}"));
+            }
+        }
         for tw in &inputs.cmd_vel.batch {
             let (vx, vy, wz) = (tw.linear.x, tw.linear.y, tw.angular.z);
             if !(vx.is_finite() && vy.is_finite() && wz.is_finite()) {
@@ -371,6 +380,25 @@ impl WalkerController {
         }
     }
 
+    /// One IMU sample: the base link's (or unnamed frame's) orientation and rate.
+    fn accept_imu(&mut self, arrived: f64, m: &Imu) -> Result<(), String> {
+        let base = &self.walker.params().robot.base_link;
+        if !m.header.frame_id.is_empty() && &m.header.frame_id != base {
+            return Err(format!(
+                "frame {:?} is not the base link {base:?} (the node does not rotate an IMU \
+                 mounted elsewhere)",
+                m.header.frame_id
+            ));
+        }
+        if m.orientation_covariance[0] == -1.0 {
+            return Err("no orientation (orientation_covariance[0] = -1)".into());
+        }
+        let (o, w) = (&m.orientation, &m.angular_velocity);
+        self.walker
+            .accept_imu(arrived, [o.x, o.y, o.z, o.w], [w.x, w.y, w.z])
+            .map_err(|e| e.to_string())
+    }
+
     fn log_events(&self) {
         for e in self.walker.events() {
             match *e {
@@ -387,6 +415,9 @@ impl WalkerController {
                         support.name()
                     )),
                     PhaseKind::Double => self.log.debug(&format!("step {step}: double support")),
+                    PhaseKind::Halt => self.log.warn(
+                        "halting: feet down, hip lowered; a new walk needs a zero command first",
+                    ),
                 },
                 Event::Touchdown {
                     side,
@@ -431,6 +462,9 @@ impl WalkerController {
                              frame) but kept: contact.foothold_retries re-placements used up"
                         )),
                     }
+                }
+                Event::FallPredicted(cause) => {
+                    self.log.error(&format!("fall predicted: {cause}; halting the walk"))
                 }
                 Event::SensorsLive(true) => self.log.info("foot pressure live: closed loop"),
                 Event::SensorsLive(false) => self.log.warn(&format!(
@@ -637,7 +671,15 @@ impl Controller for WalkerController {
                 format!("{}: open loop, no foot pressure received", s.phase.name()),
             )
         };
+        let (level, message) = match &s.halted {
+            Some(cause) => (
+                DiagnosticStatus::ERROR,
+                format!("halted: fall predicted ({cause}); send a zero command, then walk again"),
+            ),
+            None => (level, message),
+        };
         let f = |v: f64| format!("{v:.4}");
+        let (imu_accepted, _) = w.imu_counts();
         let mut values = vec![
             KeyValue::new("phase", s.phase.name()),
             KeyValue::new("support", s.support.name()),
@@ -663,6 +705,18 @@ impl Controller for WalkerController {
             KeyValue::new("rejected_negative_force", c.rejected_negative),
             KeyValue::new("rejected_cmd_vel", self.rejected_cmd_vel),
             KeyValue::new("rejected_joint_states", self.rejected_joint_states),
+            KeyValue::new("rejected_imu", self.rejected_imu),
+            KeyValue::new("accepted_imu", imu_accepted),
+            KeyValue::new(
+                "trunk_tilt_deg",
+                s.tilt
+                    .map_or("no imu".into(), |t| format!("{:.2}", t.to_degrees())),
+            ),
+            KeyValue::new("falls_predicted", c.falls_predicted),
+            KeyValue::new(
+                "halted",
+                s.halted.map_or(String::from("no"), |c| c.to_string()),
+            ),
             KeyValue::new("rejected_wrench", self.rejected_wrench),
             KeyValue::new(
                 "odometry_joints",

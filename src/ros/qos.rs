@@ -50,6 +50,8 @@ pub const ODOM: QosProfile = reliable(10);
 pub const MARKERS: QosProfile = reliable(10);
 /// `joint_states` in: best effort (matches best-effort and reliable publishers), keep last 10.
 pub const JOINT_STATES: QosProfile = best_effort(10);
+/// `imu` in: best effort (matches best-effort and reliable publishers), keep last 10.
+pub const IMU: QosProfile = best_effort(10);
 /// `foot_wrench/*` in: best effort, volatile, keep last 5 (as foot_pressure).
 pub const FOOT_WRENCH: QosProfile = best_effort(5);
 

@@ -19,7 +19,7 @@ use crate::bridge::param_table::ParamSpec;
 use crate::bridge::{Controller, Inputs, Latest, TickInfo};
 use crate::msgs::RosMessage;
 use crate::msgs::{
-    to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, JointState,
+    to_wire_bytes, Clock, DiagnosticArray, DiagnosticStatus, FootPressure, Header, Imu, JointState,
     JointTrajectory, KeyValue, MarkerArray, Odometry, PointStamped, StringMsg, TFMessage, Time,
     Twist, WalkState, WrenchStamped,
 };
@@ -181,6 +181,7 @@ pub struct Runtime {
     wrench_right: Option<TopicSubscription<WrenchStamped>>,
     cmd_vel: TopicSubscription<Twist>,
     joint_states: TopicSubscription<JointState>,
+    imu: TopicSubscription<Imu>,
     inputs: Inputs,
     ticker: Ticker,
     last_window: WindowStats,
@@ -210,6 +211,7 @@ struct RecordTopics {
     wrench_left: Option<TopicId>,
     wrench_right: Option<TopicId>,
     joint_states: Option<TopicId>,
+    imu: Option<TopicId>,
     cmd_vel: Option<TopicId>,
     clock: Option<TopicId>,
     trajectory: Option<TopicId>,
@@ -294,6 +296,7 @@ impl Runtime {
         };
         let cmd_vel = node.subscription("cmd_vel", qos::CMD_VEL)?;
         let joint_states = node.subscription("joint_states", qos::JOINT_STATES)?;
+        let imu = node.subscription("imu", qos::IMU)?;
         let period = period_of(rate_of(node.param(&cfg.rate_param)));
         let name_watch = NameWatch::new(&node)
             .map_err(|e| {
@@ -326,6 +329,7 @@ impl Runtime {
             wrench_right,
             cmd_vel,
             joint_states,
+            imu,
             inputs: Inputs::default(),
             last_window: WindowStats::default(),
             recording: None,
@@ -394,6 +398,12 @@ impl Runtime {
                 "joint_states",
                 Some(self.joint_states.topic()),
                 JointState::ros_type(),
+                Q::best_effort(10),
+            )?,
+            imu: add(
+                "imu",
+                Some(self.imu.topic()),
+                Imu::ros_type(),
                 Q::best_effort(10),
             )?,
             cmd_vel: add(
@@ -529,6 +539,9 @@ impl Runtime {
                 inputs.joint_states.arrival(i, now),
                 m,
             );
+        }
+        for (i, m) in inputs.imu.batch.iter().enumerate() {
+            self.record(|t| t.imu, now, inputs.imu.arrival(i, now), m);
         }
         if !self.description_recorded {
             if let Some((_, m)) = &self.robot_description {
@@ -668,6 +681,15 @@ impl Runtime {
             fresh,
         );
         take(
+            &mut self.imu,
+            &mut self.inputs.imu,
+            max,
+            now,
+            since,
+            wall,
+            fresh,
+        );
+        take(
             &mut self.cmd_vel,
             &mut self.inputs.cmd_vel,
             max,
@@ -702,13 +724,20 @@ impl Runtime {
                 .as_ref()
                 .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
         };
+        // And the IMU's, once it arrives: the fall prediction reads it.
+        let behind_i = |l: &Latest<Imu>| {
+            l.msg
+                .as_ref()
+                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
+        };
         let deadline = Instant::now() + self.cfg.sim_input_wait;
         let i = &self.inputs;
         let mut waiting = behind(&i.foot_left)
             || behind(&i.foot_right)
             || behind_w(&i.wrench_left)
             || behind_w(&i.wrench_right)
-            || behind_j(&i.joint_states);
+            || behind_j(&i.joint_states)
+            || behind_i(&i.imu);
         while waiting && Instant::now() < deadline {
             std::thread::sleep(Duration::from_micros(100));
             self.take_inputs(now, Duration::ZERO, false);
@@ -717,7 +746,8 @@ impl Runtime {
                 || behind(&i.foot_right)
                 || behind_w(&i.wrench_left)
                 || behind_w(&i.wrench_right)
-                || behind_j(&i.joint_states);
+                || behind_j(&i.joint_states)
+                || behind_i(&i.imu);
         }
     }
 
@@ -906,6 +936,14 @@ impl Runtime {
             i.joint_states.superseded,
             self.joint_states.undecodable(),
             i.joint_states.age(now),
+        ));
+        values.extend(input(
+            self.imu.topic(),
+            self.imu.publishers(&self.node),
+            i.imu.total,
+            i.imu.superseded,
+            self.imu.undecodable(),
+            i.imu.age(now),
         ));
         status.push(DiagnosticStatus {
             level: DiagnosticStatus::OK,

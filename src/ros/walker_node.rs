@@ -318,7 +318,8 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
          \x20          {state} (pta_walker_msgs/msg/WalkState), {zmp} (geometry_msgs/msg/PointStamped), /diagnostics\n\
          \x20          {extra}\n\
          \x20 waits for {fl} and {fr} ({forces}): open loop until they arrive\n\
-         \x20           {cmd} (geometry_msgs/msg/Twist): linear.x, linear.y start walking; zero stops{clock}{walk}",
+         \x20           {cmd} (geometry_msgs/msg/Twist): linear.x, linear.y start walking; zero stops\n\
+         \x20           {imu} (sensor_msgs/msg/Imu, optional): the base link's tilt predicts falls{fall}{clock}{walk}",
         fqn = id.fully_qualified_name(),
         domain = node.domain_id(),
         disc = node.discovery(),
@@ -346,6 +347,8 @@ fn announce(rt: &Runtime, model: &RobotModel, p: &Params) {
             )
         },
         cmd = resolve("cmd_vel"),
+        imu = resolve("imu"),
+        fall = if p.fall.enabled { "" } else { " (fall.enabled: false)" },
         clock = if sim { "\n  use_sim_time: ticks follow /clock (rosgraph_msgs/msg/Clock)" } else { "" },
         walk = if p.command.walk_on_start { "\n  command.walk_on_start: walking now" } else { "" },
     );

@@ -96,11 +96,13 @@ class LiveLog:
 
 
 class FakeGround:
-    """Foot pressure for a robot standing on flat ground, following the node's ~/state."""
+    """Foot pressure for a robot standing on flat ground, following the node's ~/state; with
+    `imu`, also an upright base-link IMU (sensor_msgs/Imu on /imu) at the same rate."""
 
     def __init__(self, node, rate_hz: float = 200.0, node_fqn: str = "/pta_walker",
-                 touch_before_end_s: float = 0.08):
+                 touch_before_end_s: float = 0.08, imu: bool = False):
         from pta_walker_msgs.msg import FootPressure, WalkState
+        from sensor_msgs.msg import Imu
 
         self._FootPressure = FootPressure
         self.node = node
@@ -109,6 +111,10 @@ class FakeGround:
         self.published = {"/foot_pressure/left": [], "/foot_pressure/right": []}
         self.pub = {side: node.create_publisher(FootPressure, f"/foot_pressure/{side}", SENSOR_QOS)
                     for side in ("left", "right")}
+        self._Imu = Imu
+        self.imu_pub = node.create_publisher(Imu, "/imu", SENSOR_QOS) if imu else None
+        if imu:
+            self.published["/imu"] = []
         self.state_sub = node.create_subscription(WalkState, f"{node_fqn}/state",
                                                   self._on_state, RELIABLE_DEEP)
         self.period = 1.0 / rate_hz
@@ -147,6 +153,13 @@ class FakeGround:
             msg.forces = [load * 0.36, load * 0.34, load * 0.30]
             self.pub[side].publish(msg)
             self.published[f"/foot_pressure/{side}"].append(msg)
+        if self.imu_pub is not None:
+            m = self._Imu()
+            m.header.stamp = now
+            m.header.frame_id = "base_link"
+            m.orientation.w = 1.0
+            self.imu_pub.publish(m)
+            self.published["/imu"].append(m)
 
 
 # --- plain data -------------------------------------------------------------------------------

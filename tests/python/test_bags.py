@@ -59,13 +59,15 @@ def start_session(session: RosSession, proc: NodeProcess, live: bool):
     """FakeGround on the session's node, cmd_vel publisher, LiveLog on a second participant;
     waits (bounded) until everything matched and the node's state arrives."""
     log = LiveLog(session.domain_id) if live else None
-    ground = FakeGround(session.node, rate_hz=200.0)
+    ground = FakeGround(session.node, rate_hz=200.0, imu=live)
     cmd = session.node.create_publisher(type(twist(0.0)), "/cmd_vel", CMD_QOS)
     subscribers = 2 if live else 1  # the node (+ the live log)
     try:
         session.wait_for_matched(cmd, subscribers, timeout=30)
         for side in ("left", "right"):
             session.wait_for_matched(ground.pub[side], subscribers, timeout=30)
+        if ground.imu_pub is not None:
+            session.wait_for_matched(ground.imu_pub, 1, timeout=30)       # the node
         session.wait_for_matched(ground.state_sub, 1, timeout=30)
         if log:
             for topic in OUTPUTS:
@@ -173,6 +175,15 @@ def check_against_live(read: dict, lb: dict):
         upto = sum(1 for log_time, _ in recorded if log_time <= t_diag)
         assert upto == int(received), (
             f"{topic}: {upto} recorded up to the last /diagnostics, which counts {received}")
+    # the IMU (published only to the node): every recorded sample a published one, in order
+    by_stamp = {stamp_ns(m): m for m in published["/imu"]}
+    recorded = read.get("/imu", [])
+    assert len(recorded) >= 0.9 * len(published["/imu"]), (len(recorded), len(published["/imu"]))
+    for _, m in recorded:
+        d = same(m, by_stamp.get(stamp_ns(m)), "/imu")
+        assert d is None, d
+    t_diag, received = last_diag_value(diags, ": inputs", "/imu.received")
+    assert sum(1 for log_time, _ in recorded if log_time <= t_diag) == int(received)
     cmds = [m for _, m in read["/cmd_vel"]]
     assert len(cmds) == 1 and same(cmds[0], lb["cmd"]) is None, cmds
     assert len(live["/cmd_vel"]) == 1 and same(live["/cmd_vel"][0], lb["cmd"]) is None

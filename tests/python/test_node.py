@@ -570,6 +570,7 @@ def test_graph_node_topics_types_and_qos(ros, walker):
         "/foot_pressure/right": "pta_walker_msgs/msg/FootPressure",
         "/cmd_vel": "geometry_msgs/msg/Twist",
         "/joint_states": "sensor_msgs/msg/JointState",
+        "/imu": "sensor_msgs/msg/Imu",
     }
     for topic in pubs:
         ros.wait_for_publishers(topic, node_name=NODE)
@@ -590,7 +591,7 @@ def test_graph_node_topics_types_and_qos(ros, walker):
     q = endpoint(ros.node.get_publishers_info_by_topic("/robot_description"), NODE).qos_profile
     assert (q.reliability, q.durability) == (rel, DurabilityPolicy.TRANSIENT_LOCAL), q
     for topic, want in [("/foot_pressure/left", be), ("/foot_pressure/right", be),
-                        ("/cmd_vel", rel), ("/joint_states", be)]:
+                        ("/cmd_vel", rel), ("/joint_states", be), ("/imu", be)]:
         q = endpoint(ros.node.get_subscriptions_info_by_topic(topic), NODE).qos_profile
         assert (q.reliability, q.durability) == (want, vol), (topic, q)
     services = dict(ros.node.get_service_names_and_types_by_node(NODE, "/"))

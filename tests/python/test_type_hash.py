@@ -30,7 +30,7 @@ def test_standard_hashes_match_installed_type_descriptions(rust_types, ros_share
             if ref in rust_types:
                 assert rust_types[ref]["type_hash"] == h, ref
         checked += 1
-    assert checked == 31
+    assert checked == 32
 
 
 def test_standard_msg_texts_are_the_installed_files(rust_types, ros_share):

@@ -91,7 +91,8 @@ def row(seed: int, rep: dict | None, code: int, wall: float, err: str | None) ->
          "rejected_touchdowns": len(t["rejected_touchdowns"]),
          "zmp_inside_fraction": rep.get("zmp_inside_fraction"),
          "sim_time_s": rep.get("sim_time_s"), "wall_s": wall,
-         "stopped_reason": rep.get("stopped_reason"), "error": rep.get("error")}
+         "stopped_reason": rep.get("stopped_reason"), "error": rep.get("error"),
+         "halted_at_s": (rep.get("node") or {}).get("halted_at_s")}
     if rep.get("pushes"):
         r["pushes"] = [{k: p.get(k) for k in ("impulse_ns", "direction", "direction_deg",
                                                "t_after_settle_s", "support", "stance_side",
@@ -141,6 +142,18 @@ def summarise(rows: list[dict]) -> dict:
         s["crossed_runs"][key] = {"median": med, "max": mx}
     fell = [r for r in done if r["ending"] == "fell"]
     s["fall_time_s"] = {"median": _med_max(fell, "fall_time_s")[0], "min": _min(fell, "fall_time_s")}
+    # The node's fall prediction against the truth: a halt before the fall (its lead time), a
+    # fall it did not predict, a halt in a run that did not fall (a false alarm, or a fall the
+    # halt prevented: the truth cannot tell those apart).
+    halted = [r for r in done if r.get("halted_at_s") is not None]
+    lead = [r["fall_time_s"] - r["halted_at_s"] for r in fell
+            if r.get("halted_at_s") is not None and r.get("fall_time_s") is not None
+            and r["halted_at_s"] <= r["fall_time_s"]]
+    s["fall_prediction"] = {
+        "falls": len(fell), "predicted": len(lead),
+        "lead_time_s": {"median": statistics.median(lead) if lead else None,
+                        "min": min(lead) if lead else None},
+        "halts_without_fall": sum(1 for r in halted if r["ending"] != "fell")}
     pushes = [(p, r) for r in done for p in r.get("pushes", []) if p.get("applied")]
     if pushes:
         by = {}
@@ -182,6 +195,12 @@ def table(family: str, s: dict, wall: float) -> str:
                  f"{f(c['yaw_drift_rad']['max'], '9.3f')}")
     lines.append(f"  {'crossed runs only: |lateral drift|, m':<42} {f(c['lateral_drift_m']['median'], '9.3f')} "
                  f"{f(c['lateral_drift_m']['max'], '9.3f')}")
+    fp = s.get("fall_prediction")
+    if fp:
+        lt = fp["lead_time_s"]
+        lines.append(f"  fall prediction: {fp['predicted']} of {fp['falls']} falls halted before "
+                     f"(lead median {f(lt['median'], '.2f')} s, min {f(lt['min'], '.2f')} s); "
+                     f"{fp['halts_without_fall']} halts in runs that did not fall")
     if "push_survival" in s:
         lines.append("  push survival (no fall):")
         for k, v in sorted(s["push_survival"].items()):

@@ -46,7 +46,7 @@ sys.path.insert(0, str(HERE))
 
 from ptasim import csvplan, model, nodeparams, plan, urdf_info  # noqa: E402
 
-PHASES = {"stand": 0, "start": 1, "single": 2, "double": 3, "stop": 4}
+PHASES = {"stand": 0, "start": 1, "single": 2, "double": 3, "stop": 4, "halt": 5}
 SUPPORTS = {"both": 0, "left": 1, "right": 2}
 
 

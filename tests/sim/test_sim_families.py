@@ -97,3 +97,20 @@ def test_batch_runner_rejects_bad_input(tmp_path):
         proc = subprocess.run([str(RUN_BATCH), *args, "--out", str(tmp_path)],
                               capture_output=True, text=True, timeout=60)
         assert proc.returncode == 2 and text in proc.stderr, proc.stderr
+
+
+def test_a_push_that_topples_the_robot_is_predicted_and_the_walk_halted():
+    """A 1.4 N s push forward 3 s into the walk (in double support) topples the robot, halt or
+    no halt. The node must see it coming from the simulated IMU: its ~/state shows the halt
+    before the simulator's ground truth marks the fall (trunk tilt past 40 deg), and the walk
+    is not resumed."""
+    REPORTS.mkdir(parents=True, exist_ok=True)
+    sets = ["run.duration_s=8", "pushes[0].at={time_s: 3.0}", "pushes[0].impulse_ns=1.4"]
+    rep = _run("flat-push-forward", 11, sets, REPORTS / "push-topples-s11.json")
+    assert rep["completed"] and rep["pushes"][0]["applied"]
+    assert rep["truth"]["ending"] == "fell", rep["truth"]["ending"]
+    halted = rep["node"]["halted_at_s"]
+    assert halted is not None, rep["node"]["phase_ticks"]
+    push_t = rep["pushes"][0]["t_after_settle_s"] + rep["protocol"]["settle_s"]
+    assert push_t < halted < rep["fall_time_s"], (push_t, halted, rep["fall_time_s"])
+    assert rep["node"]["final_phase"] in ("halt", "stand")

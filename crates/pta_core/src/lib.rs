@@ -30,7 +30,7 @@ mod wrench;
 mod zmp;
 
 pub use config::{
-    descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor,
+    descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor, FallParams,
     FeedbackParams, GaitParams, MarkerParams, OdometryParams, Params, RobotParams, SensorParams,
     ServoParams, Value, ValueKind, DESCRIPTORS, MAX_SENSORS,
 };
@@ -51,7 +51,8 @@ pub use walker::optimize::{optimise, StepReport};
 pub use walker::request::Request;
 pub use walker::timeline::{Scheduled, Timeline};
 pub use walker::{
-    check_params, Contact, Counters, Event, PressureReject, Setpoint, Status, Touchdown, Walker,
+    check_params, Contact, Counters, Event, FallCause, ImuReject, PressureReject, Setpoint, Status,
+    Touchdown, TrunkSample, Walker,
 };
 pub use wrench::{forces_for_cop, wrench_cop, WrenchReject};
 pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, MAX_VERTICES};

@@ -90,6 +90,10 @@ struct Case {
     /// learned landing bias (contact.landing_bias_gain) and the foothold check with its
     /// re-placements (contact.foothold_check).
     touchdown_aids: bool,
+    /// The IMU: 0 none, 1 upright, 2 tipping over from `fall_at` s on (the walk halts wherever
+    /// it is), 3 noise (any orientation, some refused).
+    imu: u8,
+    fall_at: f64,
 }
 
 fn case() -> impl Strategy<Value = Case> {
@@ -101,9 +105,10 @@ fn case() -> impl Strategy<Value = Case> {
         0.006f64..0.4,
         8.0f64..16.0,
         any::<bool>(),
+        (0u8..4, 0.5f64..12.0),
     )
         .prop_map(
-            |(stream, magnitude, seed, jump_every, jump, seconds, touchdown_aids)| Case {
+            |(
                 stream,
                 magnitude,
                 seed,
@@ -111,6 +116,19 @@ fn case() -> impl Strategy<Value = Case> {
                 jump,
                 seconds,
                 touchdown_aids,
+                (imu, fall_at),
+            )| {
+                Case {
+                    stream,
+                    magnitude,
+                    seed,
+                    jump_every,
+                    jump,
+                    seconds,
+                    touchdown_aids,
+                    imu,
+                    fall_at,
+                }
             },
         )
 }
@@ -163,6 +181,22 @@ fn feed(w: &mut Walker, case: &Case, t: f64, tick: u64, rng: &mut Lcg) {
         };
         // A refused reading (none here: the values are finite and >= 0) changes nothing.
         let _ = w.accept_pressure(side, t, &forces);
+    }
+    let pitch = |a: f64| [0.0, (0.5 * a).sin(), 0.0, (0.5 * a).cos()];
+    match case.imu {
+        1 => {
+            let _ = w.accept_imu(t, pitch(0.0), [0.0; 3]);
+        }
+        2 => {
+            let tilt = (2.0 * (t - case.fall_at)).clamp(0.0, 1.5);
+            let _ = w.accept_imu(t, pitch(tilt), [0.0, 2.0, 0.0]);
+        }
+        3 => {
+            let r = rng.next();
+            let c = |k: u32| ((r >> k) & 0xff) as f64 / 128.0 - 1.0;
+            let _ = w.accept_imu(t, [c(0), c(8), c(16), c(24)], [c(4), c(12), c(20)]);
+        }
+        _ => {}
     }
 }
 
@@ -287,7 +321,8 @@ fn the_measured_streams_are_safe() {
         Stream::Flicker { period: 1 },
         Stream::Flicker { period: 7 },
     ] {
-        for touchdown_aids in [false, true] {
+        for (touchdown_aids, imu) in [(false, 0), (true, 0), (false, 2), (true, 2)] {
+            // imu 2: a fall predicted 6.3 s in, mid-step, halts the walk.
             let case = Case {
                 stream,
                 magnitude: 4,
@@ -296,11 +331,13 @@ fn the_measured_streams_are_safe() {
                 jump: 0.0,
                 seconds: 16.0,
                 touchdown_aids,
+                imu,
+                fall_at: 6.3,
             };
             let bad = check_stream(&model, &case);
             assert!(
                 bad.is_empty(),
-                "{stream:?} (touchdown aids {touchdown_aids}): {}",
+                "{stream:?} (touchdown aids {touchdown_aids}, imu {imu}): {}",
                 bad.join("; ")
             );
         }

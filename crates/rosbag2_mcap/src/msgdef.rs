@@ -44,6 +44,7 @@ pub const BUILTIN_DEFINITIONS: &[MsgDefinition] = &[
     std_def!("diagnostic_msgs", "KeyValue"),
     std_def!("rosgraph_msgs", "Clock"),
     std_def!("sensor_msgs", "JointState"),
+    std_def!("sensor_msgs", "Imu"),
     std_def!("sensor_msgs", "CompressedImage"),
     std_def!("std_msgs", "String"),
     std_def!("std_msgs", "ColorRGBA"),

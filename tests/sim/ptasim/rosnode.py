@@ -618,6 +618,8 @@ class LockstepRun:
             "states_missing": self.states_missing,
             "steps_begun": max(s["step_index"] for s in log),
             "final_phase": log[-1]["phase_name"],
+            # the node halted the walk (a fall predicted): the first such state's time
+            "halted_at_s": next((s["t"] for s in log if s["phase_name"] == "halt"), None),
             "phase_ticks": phases,
             "touchdowns_detected": len(touchdowns),
             "touchdowns": touchdowns,

@@ -208,6 +208,16 @@ impl Params {
                 sole_target_frames: false,
             },
             markers: MarkerParams { rate_hz: 5.0 },
+            fall: FallParams {
+                enabled: true,
+                tilt: 0.5,
+                horizon: 0.1,
+                edge_margin: 0.002,
+                edge_time: 0.0,
+                crouch: 0.02,
+                halt_duration: 0.3,
+                imu_timeout: 0.1,
+            },
         }
     }
 

@@ -156,6 +156,29 @@ pub struct OdometryParams {
     pub sole_target_frames: bool,
 }
 
+/// Fall prediction and the safe halt (see the walker's `fall` module).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FallParams {
+    /// Predict falls and halt; false: walk on whatever the trunk and the soles say.
+    pub enabled: bool,
+    /// The pelvis tilted this far from upright (IMU), now or `horizon` ahead at its present
+    /// rate: a fall [rad].
+    pub tilt: f64,
+    /// How far ahead the tilt is extrapolated with the gyro's rate [s].
+    pub horizon: f64,
+    /// Without a live IMU: the measured ZMP this close to the support polygon's edge
+    /// (or beyond it) ... [m]
+    pub edge_margin: f64,
+    /// ... for this long: the robot tips over that edge [s]; 0: no sole-based prediction.
+    pub edge_time: f64,
+    /// How far the halt lowers the hip [m].
+    pub crouch: f64,
+    /// Duration of the halt: feet down, hip lowered, weight onto both feet [s].
+    pub halt_duration: f64,
+    /// IMU samples older than this are not used [s].
+    pub imu_timeout: f64,
+}
+
 /// The visualisation markers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MarkerParams {
@@ -176,4 +199,5 @@ pub struct Params {
     pub command: CommandParams,
     pub odometry: OdometryParams,
     pub markers: MarkerParams,
+    pub fall: FallParams,
 }

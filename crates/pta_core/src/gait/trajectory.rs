@@ -191,6 +191,8 @@ pub enum PhaseKind {
     Double,
     /// The last double support, ending at rest.
     Stop,
+    /// The halt after a predicted fall: feet down where they are, hip lowered, ending at rest.
+    Halt,
 }
 
 impl PhaseKind {
@@ -201,6 +203,7 @@ impl PhaseKind {
             PhaseKind::Single => "single",
             PhaseKind::Double => "double",
             PhaseKind::Stop => "stop",
+            PhaseKind::Halt => "halt",
         }
     }
     /// The WalkState.msg PHASE_* constant.
@@ -211,6 +214,7 @@ impl PhaseKind {
             PhaseKind::Single => 2,
             PhaseKind::Double => 3,
             PhaseKind::Stop => 4,
+            PhaseKind::Halt => 5,
         }
     }
 }

@@ -1,5 +1,6 @@
 //! What a tick reports besides its status: the events of the tick and the running counters.
 
+use super::fall::FallCause;
 use crate::frames::{Odom, Point2, Side, Sole, Support, Vector2};
 use crate::gait::trajectory::PhaseKind;
 
@@ -52,6 +53,8 @@ pub enum Event {
         cop: Point2<Sole>,
         shift: Option<Vector2<Odom>>,
     },
+    /// A fall is predicted: the walk halts.
+    FallPredicted(FallCause),
     SensorsLive(bool),
     ParamsApplied,
 }
@@ -84,4 +87,6 @@ pub struct Counters {
     pub foot_replacements: u64,
     /// Footholds rejected but kept, the foot's re-placements used up.
     pub footholds_kept: u64,
+    /// Falls predicted (each halted the walk).
+    pub falls_predicted: u64,
 }

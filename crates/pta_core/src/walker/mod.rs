@@ -27,6 +27,7 @@ pub(crate) mod check;
 pub(crate) mod contact;
 pub(crate) mod context;
 pub(crate) mod events;
+pub(crate) mod fall;
 pub(crate) mod feedback;
 pub(crate) mod foothold;
 pub(crate) mod landing_bias;
@@ -40,12 +41,15 @@ pub(crate) mod request;
 pub(crate) mod staging;
 pub(crate) mod status;
 pub(crate) mod timeline;
+pub(crate) mod trunk;
 
 pub use check::check_params;
 pub use contact::{Contact, PressureReject};
 pub use events::{Counters, Event, Touchdown};
+pub use fall::FallCause;
 pub use landing_bias::LandingBias;
 pub use status::{Setpoint, Status};
+pub use trunk::{ImuReject, TrunkSample};
 
 use crate::config::{ConfigError, Params};
 use crate::frames::{Side, Support};
@@ -53,6 +57,7 @@ use crate::gait::planner::{self, StepCommand};
 use crate::gait::trajectory::{PhaseKind, Traj3};
 use crate::robot::{BodyError, Kinematics, RobotModel};
 use context::{TickContext, TickState};
+use fall::FallMonitor;
 use feedback::HipFeedback;
 use mode::Mode;
 use optimize::StepReport;
@@ -62,6 +67,7 @@ use request::Request;
 use staging::ParamStaging;
 use std::sync::Arc;
 use timeline::{Scheduled, Timeline};
+use trunk::Trunk;
 
 /// The walking controller.
 pub struct Walker {
@@ -79,6 +85,11 @@ pub struct Walker {
     counters: Counters,
     status: Status,
     events: Vec<Event>,
+    /// The pelvis's attitude from the optional IMU.
+    trunk: Trunk,
+    fall: FallMonitor,
+    /// Why the walk was halted, until a zero command re-arms it.
+    halted: Option<FallCause>,
 }
 
 impl Walker {
@@ -132,8 +143,13 @@ impl Walker {
                 feedback_offset: Default::default(),
                 joints: Default::default(),
                 last_fault: None,
+                tilt: None,
+                halted: None,
             },
             events: Vec::with_capacity(16),
+            trunk: Trunk::default(),
+            fall: FallMonitor::default(),
+            halted: None,
             staging: ParamStaging::default(),
             params,
             model,
@@ -181,6 +197,7 @@ impl Walker {
         self.params.sensors = new.sensors.clone();
         self.params.contact = new.contact.clone();
         self.params.feedback = new.feedback.clone();
+        self.params.fall = new.fall.clone();
         self.setpoints
             .reserve(self.params.control.window_points as usize);
         self.staging.stage(new, &self.params);
@@ -189,6 +206,9 @@ impl Walker {
     /// Walking velocity command: the step length is `forward` times the step period, the
     /// lateral step `lateral` times it, each clamped to its maximum; applied at the next step
     /// boundary. Both zero: finish the step and stop in double support.
+    ///
+    /// After a halt (a predicted fall) a walk is refused until a zero command has been given:
+    /// a command stream that was walking the robot when it nearly fell does not walk it on.
     pub fn set_command(&mut self, forward: f64, lateral: f64) {
         let p = self.requested_params();
         let period = p.step_period();
@@ -203,11 +223,19 @@ impl Walker {
             length: clamp(forward, p.command.max_step_length),
             lateral: clamp(lateral, p.command.max_lateral_step),
         };
+        if self.halted.is_some() {
+            if !cmd.is_zero() {
+                return;
+            }
+            self.halted = None;
+        }
         self.request = Request::walk(cmd);
     }
 
     /// Walks `steps` steps of the given length and lateral step, then stops.
+    /// An explicit request: it also re-arms a walker that halted.
     pub fn walk_steps(&mut self, cmd: StepCommand, steps: u32) {
+        self.halted = None;
         self.request = Request::steps(cmd, steps);
     }
 
@@ -236,6 +264,24 @@ impl Walker {
     ) -> Result<(), PressureReject> {
         self.contact
             .accept(&self.model, side, now, forces, &mut self.counters)
+    }
+
+    /// Takes one IMU sample of the base link received at `now` (the walker's time base): its
+    /// orientation quaternion (x, y, z, w) in a world frame with z up and its angular
+    /// velocity in the base link's frame [rad/s]. A bad sample is refused, counted, and changes
+    /// nothing.
+    pub fn accept_imu(&mut self, now: f64, q: [f64; 4], w: [f64; 3]) -> Result<(), ImuReject> {
+        self.trunk.accept(now, q, w)
+    }
+
+    /// IMU samples accepted and refused.
+    pub fn imu_counts(&self) -> (u64, u64) {
+        (self.trunk.accepted, self.trunk.rejected)
+    }
+
+    /// Why the walk was halted, if it was and has not been re-armed.
+    pub fn halted(&self) -> Option<&FallCause> {
+        self.halted.as_ref()
     }
 
     /// Age of the older of the two soles' latest readings (infinite before any).
@@ -288,6 +334,7 @@ impl Walker {
             // Standing: gait and command changes apply at once.
             self.staging.apply(&mut self.params, &mut self.events);
         }
+        self.predict_fall(t);
         {
             let (mode, ctx, mut st) = self.parts(t);
             let m = std::mem::take(mode).start_if_asked(&ctx, &mut st);
@@ -306,7 +353,32 @@ impl Walker {
         self.compute_status(t);
         self.compute_window(t, dt);
         self.status.last_fault = self.setpoints.last_fault().cloned();
+        self.status.tilt = self
+            .trunk
+            .live(t, self.params.fall.imu_timeout)
+            .map(|s| s.tilt());
+        self.status.halted = self.halted;
         &self.status
+    }
+
+    /// While walking: a predicted fall halts the walk (see [`fall`], [`planning::plan_halt`]).
+    /// The measured ZMP's margin is the last tick's.
+    fn predict_fall(&mut self, t: f64) {
+        if self.mode.is_standing() || self.mode.is_halting() {
+            self.fall.reset();
+            return;
+        }
+        let trunk = self.trunk.live(t, self.params.fall.imu_timeout);
+        let margin = (self.contact.live() && self.status.zmp_measured.is_some())
+            .then_some(self.status.margin);
+        let Some(cause) = self.fall.check(t, &self.params.fall, trunk, margin) else {
+            return;
+        };
+        self.halted = Some(cause);
+        self.counters.falls_predicted += 1;
+        self.events.push(Event::FallPredicted(cause));
+        let (mode, ctx, mut st) = self.parts(t);
+        *mode = std::mem::take(mode).halt(&ctx, &mut st);
     }
 
     /// The mode, the tick's context and the state the mode and the planner may change.
@@ -356,7 +428,7 @@ impl Walker {
                     let (_, ctx, mut st) = self.parts(t);
                     planning::plan_after_single(&ctx, &mut st, &last, &end, feet, stance);
                 }
-                PhaseKind::Stop | PhaseKind::Start | PhaseKind::Double => {
+                PhaseKind::Stop | PhaseKind::Start | PhaseKind::Double | PhaseKind::Halt => {
                     let (_, _, mut st) = self.parts(t);
                     planning::plan_stand(&mut st, &last, &end);
                 }

@@ -184,6 +184,8 @@ impl Setpoints {
             feedback_offset: src.feedback.offset(t),
             joints,
             last_fault: None,
+            tilt: None,
+            halted: None,
         };
         (status, zmp)
     }

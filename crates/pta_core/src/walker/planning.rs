@@ -6,9 +6,9 @@ use super::foothold::replacement_shift;
 use super::optimize::{DesignSearch, StepReport};
 use super::timeline::Scheduled;
 use crate::config::Params;
-use crate::frames::{Odom, Point2, Side, Sole, Vector2};
+use crate::frames::{Motion, Odom, Point2, Point3, Side, Sole, Support, Vector2};
 use crate::gait::planner::{self, StepCommand, StepStart};
-use crate::gait::trajectory::{CartesianTargets, PhaseKind, Traj3};
+use crate::gait::trajectory::{CartesianTargets, Phase, PhaseKind, Traj3, LOAD_EVEN};
 use crate::robot::{Kinematics, RobotModel};
 
 /// Measured cost of one design evaluation [s] (see the `optimise_step` benchmark), from which
@@ -253,4 +253,52 @@ pub fn plan_replacement(
     st.plan.timeline.push(Scheduled::new(t0 + ds.duration, ss));
     st.plan.replacing = true;
     applied(cmd)
+}
+
+/// Halts the walk `local` seconds into the phase `cur` (a fall is predicted): the phase ends
+/// now, nothing planned after it stays, the request becomes a stand, and a halt phase follows
+/// from the targets' present state (C1): a foot in the air goes down to the ground its step was
+/// planned on (never up), a foot on the ground stays, each coming to rest where its present
+/// velocity carries it in half the halt; the hip comes to rest `fall.crouch` lower, the weight
+/// onto both feet. A stand follows where the halt ends.
+pub fn plan_halt(ctx: &TickContext, st: &mut TickState, cur: &Scheduled, local: f64) {
+    let p = &ctx.params.fall;
+    let d = p.halt_duration;
+    let local = local.max(1e-6);
+    let now = cur.phase.eval(local);
+    // Where each foot's trajectory in this phase ends: the ground it was planned to land on.
+    let planned = cur.phase.end_state();
+    let rest_of = |m: &Motion, z: f64| {
+        let to = Point3::new(m.p.x() + 0.5 * m.v.x() * d, m.p.y() + 0.5 * m.v.y() * d, z);
+        Traj3::hermite(m, &Motion::at_rest(to), d)
+    };
+    let feet: [Traj3; 2] = std::array::from_fn(|i| {
+        let m = &now.feet[i];
+        let ground = planned.feet[i].p.z();
+        let z = if m.p.z() > ground {
+            ground
+        } else {
+            // Already lower (a search for lower ground): it settles like a landed foot.
+            m.p.z() + 0.5 * m.v.z().min(0.0) * d
+        };
+        rest_of(m, z)
+    });
+    let hip = rest_of(&now.hip, now.hip.p.z() - p.crouch);
+    let halt = Phase {
+        kind: PhaseKind::Halt,
+        support: Support::Both,
+        step: cur.phase.step,
+        duration: d,
+        hip,
+        feet,
+        load: [cur.phase.load_at(local), LOAD_EVEN],
+    };
+    st.plan.timeline.current_mut().phase.duration = local;
+    drop_lookahead(st);
+    st.plan.replan = None;
+    st.plan.search = None;
+    st.plan.replacing = false;
+    st.plan.foot_replacements = 0;
+    st.request.stop();
+    st.plan.timeline.push(Scheduled::new(cur.t0 + local, halt));
 }

@@ -1,6 +1,7 @@
 //! The walker's outputs: the status of a tick and the points of the setpoint window. Both are
 //! computed anew every tick; nothing in them is read back as memory.
 
+use super::fall::FallCause;
 use crate::frames::{Odom, Point2, Support, Vector2};
 use crate::gait::trajectory::{CartesianTargets, PhaseKind};
 use crate::robot::{BodyError, JointTargets};
@@ -40,4 +41,9 @@ pub struct Status {
     /// point, this tick or earlier), and why: a copy of the setpoints' fault diagnostic, not
     /// memory of the walker.
     pub last_fault: Option<BodyError>,
+    /// The pelvis's tilt from upright [rad] from a live IMU (None without one).
+    pub tilt: Option<f64>,
+    /// The walk was halted because a fall was predicted, and why; kept until a new walk is
+    /// asked for after a zero command.
+    pub halted: Option<FallCause>,
 }

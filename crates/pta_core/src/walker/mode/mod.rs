@@ -8,6 +8,7 @@
 //! SingleSupport ──(early / on-time touchdown, no ground)──> SwingEnded
 //! SingleSupport ──(no contact at the planned end)──> LateDescent ──(touchdown, no ground)──> SwingEnded
 //! SwingEnded ──(the phase ends)──> DoubleSupport (judging the landed foot's foothold) | Stopping
+//! any mode but Standing ──(a fall predicted)──> Halting ──> Standing (halted)
 //! DoubleSupport ──(foothold rejected: re-place the foot)──> DoubleSupport (weight back)
 //!               ──> SingleSupport (the re-placement) ──> ...
 //! ```
@@ -16,6 +17,7 @@
 //! their own file, entered and left by transitions like these, not new flags.
 
 mod double_support;
+mod halting;
 mod late_descent;
 mod single_support;
 mod standing;
@@ -25,6 +27,7 @@ mod swing;
 mod swing_ended;
 
 pub use double_support::DoubleSupport;
+pub use halting::Halting;
 use late_descent::Descent;
 pub use late_descent::LateDescent;
 pub use single_support::SingleSupport;
@@ -63,6 +66,8 @@ pub enum Mode {
     SwingEnded(SwingEnded),
     /// The weight shift back to both feet, ending in a stand.
     Stopping(Stopping),
+    /// A fall is predicted: feet down, hip lowered, weight onto both feet; a stand follows.
+    Halting(Halting),
 }
 
 impl Default for Mode {
@@ -127,6 +132,7 @@ impl Mode {
             (PhaseKind::Start, _) => Mode::Starting(Starting),
             (PhaseKind::Double, _) => Mode::DoubleSupport(DoubleSupport::default()),
             (PhaseKind::Stop, _) => Mode::Stopping(Stopping),
+            (PhaseKind::Halt, _) => Mode::Halting(Halting),
             (PhaseKind::Single, Support::Single(stance)) => {
                 Mode::SingleSupport(SingleSupport::new(stance.other(), s.phase.duration))
             }
@@ -160,7 +166,29 @@ impl Mode {
             Mode::LateDescent(_) => "late_descent",
             Mode::SwingEnded(_) => "swing_ended",
             Mode::Stopping(_) => "stopping",
+            Mode::Halting(_) => "halting",
         }
+    }
+
+    pub fn is_halting(&self) -> bool {
+        matches!(self, Mode::Halting(_))
+    }
+
+    /// A fall is predicted at `ctx.t`: the walk halts at once (see [`plan_halt`]); whatever
+    /// the mode was deciding is dropped with it.
+    ///
+    /// [`plan_halt`]: super::planning::plan_halt
+    pub(super) fn halt(self, ctx: &TickContext, st: &mut TickState) -> Mode {
+        let cur = *st.plan.timeline.current();
+        super::planning::plan_halt(ctx, st, &cur, ctx.t - cur.t0);
+        st.plan.timeline.pop_front();
+        let next = *st.plan.timeline.current();
+        st.events.push(Event::PhaseStarted {
+            kind: next.phase.kind,
+            support: next.phase.support,
+            step: next.phase.step,
+        });
+        Mode::Halting(Halting)
     }
 
     /// Starts a walk from a stand if one is requested (only the standing mode has anything to
