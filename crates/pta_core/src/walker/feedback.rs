@@ -8,7 +8,7 @@ use crate::gait::hermite::{Cubic, Sample};
 use crate::gait::trajectory::CartesianTargets;
 
 /// One coordinate of the feedback hip offset: a Hermite segment from `t0`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct OffsetAxis {
     t0: f64,
     seg: Cubic,
@@ -108,6 +108,11 @@ impl HipFeedback {
             c.hip.v.coords[i] += o.v;
             c.hip.a.coords[i] += o.a;
         }
+    }
+
+    /// True when `self` offsets the hip as `other` does, at every time.
+    pub fn same_offset(&self, other: &HipFeedback) -> bool {
+        self.offset == other.offset
     }
 
     /// The offset at `t`.

@@ -269,6 +269,17 @@ impl Walker {
     pub fn last_step_report(&self) -> Option<&StepReport> {
         self.plan.last_report()
     }
+    /// Whether window points computed from an unchanged plan are reused (on by default). Off,
+    /// every window is computed anew; the stream is the same bit for bit either way (tested).
+    pub fn set_window_reuse(&mut self, on: bool) {
+        self.setpoints.set_reuse(on);
+    }
+
+    /// Window points (and servo-sag offsets) reused instead of computed so far.
+    pub fn reused_window_points(&self) -> u64 {
+        self.setpoints.reused()
+    }
+
     /// The phases planned so far.
     pub fn timeline(&self) -> &Timeline {
         self.plan.timeline()

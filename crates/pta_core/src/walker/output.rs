@@ -42,6 +42,91 @@ impl Sources<'_> {
     }
 }
 
+/// How the IK of one setpoint went.
+enum Solved {
+    /// Within the limits.
+    Within,
+    /// Clamped to the limits (the IK's solution, or `prev` where there was none).
+    Clamped { fault: BodyError, held: bool },
+    /// The legs cannot reach: `prev` held at rest.
+    Held(BodyError),
+}
+
+/// A window point as the plan gives it, before the servo sag and the rate limits: its joint
+/// setpoint and servo-sag offset, computed once and reused by the windows after while the
+/// plan at its time is unchanged (same phase revision, same feedback offset, same period and
+/// stiffness). What computing it counted is counted again at each reuse, so the stream and the
+/// counters are those of a full recomputation, bit for bit.
+#[derive(Clone, Debug)]
+struct PlannedPoint {
+    /// Grid index: the point is at `grid * dt`.
+    grid: f64,
+    /// Revision of the timeline phase it was evaluated from.
+    revision: u64,
+    joints: JointTargets,
+    /// Servo-sag offset (unused without a stiffness).
+    offset: [f64; DRIVEN_JOINTS],
+    /// The fault when the IK had to be clamped.
+    clamped: Option<BodyError>,
+}
+
+/// What every planned point of a window was computed with besides its phase.
+#[derive(Clone, Debug)]
+struct PlannedKey {
+    dt: f64,
+    stiffness: f64,
+    feedback: HipFeedback,
+}
+
+impl PlannedKey {
+    fn matches(&self, dt: f64, stiffness: f64, feedback: &HipFeedback) -> bool {
+        self.dt.to_bits() == dt.to_bits()
+            && self.stiffness.to_bits() == stiffness.to_bits()
+            && self.feedback.same_offset(feedback)
+    }
+}
+
+/// [`Setpoints::joints_for`] without the counting.
+fn solve(
+    model: &RobotModel,
+    hip: &Motion,
+    feet: &[Motion; 2],
+    prev: &JointTargets,
+) -> (JointTargets, Solved) {
+    match model.solve_legs(hip, feet) {
+        Ok(j) => (j, Solved::Within),
+        Err(BodyError::Limit(e)) => {
+            let (mut j, held) = match model.solve_legs_unchecked(hip, feet) {
+                Ok(j) => (j, false),
+                Err(_) => (*prev, true),
+            };
+            model.clamp_to_limits(&mut j);
+            let fault = BodyError::Limit(e);
+            (j, Solved::Clamped { fault, held })
+        }
+        Err(e) => (
+            JointTargets {
+                q: prev.q,
+                ..JointTargets::default()
+            },
+            Solved::Held(e),
+        ),
+    }
+}
+
+/// The last window's planned point `g` if it was computed from the phase revision `revision`.
+fn find(planned: &[PlannedPoint], g: f64, revision: u64) -> Option<&PlannedPoint> {
+    let i = planned.binary_search_by(|p| p.grid.total_cmp(&g)).ok()?;
+    Some(&planned[i]).filter(|p| p.revision == revision)
+}
+
+/// What a window's points are computed from.
+struct PointContext<'a> {
+    src: &'a Sources<'a>,
+    stiffness: f64,
+    planned: &'a [PlannedPoint],
+}
+
 /// The setpoints' state between ticks, and their buffers.
 #[derive(Clone, Debug)]
 pub struct Setpoints {
@@ -58,6 +143,16 @@ pub struct Setpoints {
     /// Time and positions of the previous window's first point: where the joints are being
     /// sent now, from which the next window may move only as fast as the velocity limits allow.
     anchor: Option<rate_limit::Anchor>,
+    /// The planned points of the last window (and the one past it), in grid order, and what
+    /// they were computed with; `planned_next` is the buffer the next window fills.
+    planned: Vec<PlannedPoint>,
+    planned_next: Vec<PlannedPoint>,
+    planned_key: Option<PlannedKey>,
+    /// Off: every window is computed from the plan anew (the reference the reuse is tested
+    /// against).
+    reuse: bool,
+    /// Planned points reused so far.
+    reused: u64,
 }
 
 impl Setpoints {
@@ -69,17 +164,40 @@ impl Setpoints {
             window: Vec::with_capacity(window_points),
             servo_offsets: Vec::with_capacity(window_points + 1),
             anchor: None,
+            planned: Vec::with_capacity(window_points + 2),
+            planned_next: Vec::with_capacity(window_points + 2),
+            planned_key: None,
+            reuse: true,
+            reused: 0,
         }
+    }
+
+    /// Whether window points computed before are reused (on by default); off, every window
+    /// is computed anew from the plan, which must give the same stream bit for bit.
+    pub fn set_reuse(&mut self, on: bool) {
+        self.reuse = on;
+        self.planned.clear();
+        self.planned_key = None;
     }
 
     pub fn window(&self) -> &[Setpoint] {
         &self.window
     }
 
+    /// How many window points were reused instead of computed so far.
+    pub fn reused(&self) -> u64 {
+        self.reused
+    }
+
     /// Room for a window of `points` points.
     pub fn reserve(&mut self, points: usize) {
         if self.window.capacity() < points {
             self.window.reserve(points - self.window.len());
+        }
+        for v in [&mut self.planned, &mut self.planned_next] {
+            if v.capacity() < points + 2 {
+                v.reserve(points + 2 - v.len());
+            }
         }
     }
 
@@ -97,22 +215,22 @@ impl Setpoints {
         feet: &[Motion; 2],
         prev: &JointTargets,
     ) -> JointTargets {
-        match model.solve_legs(hip, feet) {
-            Ok(j) => j,
-            Err(BodyError::Limit(e)) => {
-                let mut j = model.solve_legs_unchecked(hip, feet).unwrap_or(*prev);
-                model.clamp_to_limits(&mut j);
+        let (j, solved) = solve(model, hip, feet, prev);
+        self.count(counters, solved);
+        j
+    }
+
+    /// Counts a setpoint's fault and remembers it as the last.
+    fn count(&mut self, counters: &mut Counters, solved: Solved) {
+        match solved {
+            Solved::Within => {}
+            Solved::Clamped { fault, .. } => {
                 counters.clamped_setpoints += 1;
-                self.last_fault = Some(BodyError::Limit(e));
-                j
+                self.last_fault = Some(fault);
             }
-            Err(e) => {
+            Solved::Held(fault) => {
                 counters.unreachable_setpoints += 1;
-                self.last_fault = Some(e);
-                JointTargets {
-                    q: prev.q,
-                    ..JointTargets::default()
-                }
+                self.last_fault = Some(fault);
             }
         }
     }
@@ -189,7 +307,8 @@ impl Setpoints {
     }
 
     /// The window after `t`: `window_points` setpoints on the control grid of period `dt`,
-    /// from this tick's own `targets` and `joints` on, with the servo sag compensated.
+    /// from this tick's own `targets` and `joints` on, with the servo sag compensated. Points
+    /// the last window computed from the same plan are reused ([`PlannedPoint`]).
     pub fn compute_window(
         &mut self,
         t: f64,
@@ -207,39 +326,76 @@ impl Setpoints {
         let max_acceleration = src.params.control.max_joint_acceleration;
         let mut offsets = std::mem::take(&mut self.servo_offsets);
         offsets.clear();
-        let (targets, joints) = now;
-        if stiffness > 0.0 {
-            let soles = [targets.feet[0].p.coords, targets.feet[1].p.coords];
-            let (hip, q) = (targets.hip.p.coords, joints.q);
-            let load = src.load_at(t);
-            offsets.push(self.servo_offset(model, kin, hip, &q, &soles, load, stiffness));
+        let mut planned = std::mem::take(&mut self.planned);
+        let valid = self.reuse
+            && self
+                .planned_key
+                .as_ref()
+                .is_some_and(|k| k.matches(dt, stiffness, src.feedback));
+        if !valid {
+            planned.clear();
         }
+        let mut next = std::mem::take(&mut self.planned_next);
+        next.clear();
         // Window times from the control grid's integer index: the same instant is the same
         // f64 in every window, so it falls on the same side of a trajectory knot in all of them.
         let grid = (t / dt).round();
-        let at = |k: usize| (grid + k as f64) * dt;
+        let (targets, joints) = now;
+        if stiffness > 0.0 {
+            // A tick on the grid is the last window's first point: the same targets, and the
+            // same joints (a point held from the one before is never reused).
+            let on_grid = t.to_bits() == (grid * dt).to_bits();
+            let revision = src.timeline.at_revision(t).2;
+            let reused = on_grid
+                .then(|| find(&planned, grid, revision))
+                .flatten()
+                .map(|p| p.offset);
+            let offset = match reused {
+                Some(o) => {
+                    self.reused += 1;
+                    o
+                }
+                None => {
+                    let soles = [targets.feet[0].p.coords, targets.feet[1].p.coords];
+                    let (hip, q) = (targets.hip.p.coords, joints.q);
+                    let load = src.load_at(t);
+                    self.servo_offset(model, kin, hip, &q, &soles, load, stiffness)
+                }
+            };
+            offsets.push(offset);
+        }
         let mut prev = *joints;
-        for k in 1..=n {
-            let tk = at(k);
-            let j = self.point_at(tk, src, &prev, stiffness, &mut offsets, kin, counters);
-            window.push(Setpoint {
-                time: tk,
-                joints: j,
-            });
+        // With a stiffness, one more point past the window, so that every point's rate comes
+        // from the same central difference of the offsets, whichever window it is in.
+        let last = if stiffness > 0.0 { n + 1 } else { n };
+        for k in 1..=last {
+            let g = grid + k as f64;
+            let tk = g * dt;
+            let cx = PointContext {
+                src,
+                stiffness,
+                planned: &planned,
+            };
+            let (j, offset) = self.planned_point(g, tk, &cx, &prev, &mut next, kin, counters);
+            if stiffness > 0.0 {
+                offsets.push(offset);
+            }
+            if k <= n {
+                window.push(Setpoint {
+                    time: tk,
+                    joints: j,
+                });
+            }
             prev = j;
         }
+        self.planned_next = planned;
+        self.planned = next;
+        self.planned_key = self.reuse.then(|| PlannedKey {
+            dt,
+            stiffness,
+            feedback: src.feedback.clone(),
+        });
         if stiffness > 0.0 {
-            // One more offset past the window, so that every point's rate comes from the same
-            // central difference, whichever window it is in.
-            self.point_at(
-                at(n + 1),
-                src,
-                &prev,
-                stiffness,
-                &mut offsets,
-                kin,
-                counters,
-            );
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
             for k in 0..window.len() {
@@ -271,36 +427,58 @@ impl Setpoints {
         self.window = window;
     }
 
-    /// The joint setpoint at window time `tk` (`prev` held where the legs cannot reach) and,
-    /// with a servo stiffness, its servo-sag offset pushed onto `offsets`.
+    /// The joint setpoint at the window point `g` of the grid (time `tk`; `prev` held where
+    /// the legs cannot reach) and its servo-sag offset: the last window's if it has the point
+    /// from the same plan, else computed and kept in `next` for the next window.
     #[allow(clippy::too_many_arguments)]
-    fn point_at(
+    fn planned_point(
         &mut self,
+        g: f64,
         tk: f64,
-        src: &Sources,
+        cx: &PointContext,
         prev: &JointTargets,
-        stiffness: f64,
-        offsets: &mut Vec<[f64; DRIVEN_JOINTS]>,
+        next: &mut Vec<PlannedPoint>,
         kin: &mut Kinematics,
         counters: &mut Counters,
-    ) -> JointTargets {
+    ) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
+        let src = cx.src;
+        let revision = src.timeline.at_revision(tk).2;
+        if let Some(p) = find(cx.planned, g, revision) {
+            if let Some(fault) = &p.clamped {
+                counters.clamped_setpoints += 1;
+                self.last_fault = Some(fault.clone());
+            }
+            next.push(p.clone());
+            self.reused += 1;
+            return (p.joints, p.offset);
+        }
         let model = src.model;
         let (c, _, _) = src.targets_at(tk);
-        let j = self.joints_for(model, counters, &c.hip, &c.feet, prev);
-        if stiffness > 0.0 {
+        let (j, solved) = solve(model, &c.hip, &c.feet, prev);
+        let offset = if cx.stiffness > 0.0 {
             let load = src.load_at(tk);
             let soles = [c.feet[0].p.coords, c.feet[1].p.coords];
-            offsets.push(self.servo_offset(
-                model,
-                kin,
-                c.hip.p.coords,
-                &j.q,
-                &soles,
-                load,
-                stiffness,
-            ));
+            self.servo_offset(model, kin, c.hip.p.coords, &j.q, &soles, load, cx.stiffness)
+        } else {
+            [0.0; DRIVEN_JOINTS]
+        };
+        // A point held from the one before depends on more than the plan: never reused.
+        let clamped = match &solved {
+            Solved::Within => Some(None),
+            Solved::Clamped { fault, held: false } => Some(Some(fault.clone())),
+            Solved::Clamped { held: true, .. } | Solved::Held(_) => None,
+        };
+        if let (Some(clamped), true) = (clamped, self.reuse) {
+            next.push(PlannedPoint {
+                grid: g,
+                revision,
+                joints: j,
+                offset,
+                clamped,
+            });
         }
-        j
+        self.count(counters, solved);
+        (j, offset)
     }
 
     /// Static joint torques over the servo stiffness, for a pose.

@@ -4,6 +4,16 @@
 //! state of the walker's mode.
 
 use crate::gait::trajectory::{CartesianTargets, Phase};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Revisions of scheduled phases, unique in the process: a phase keeps its revision while
+/// nothing changes it, so what was computed from it may be reused (the setpoint window's
+/// points, [`super::output`]).
+static NEXT_REVISION: AtomicU64 = AtomicU64::new(1);
+
+fn next_revision() -> u64 {
+    NEXT_REVISION.fetch_add(1, Ordering::Relaxed)
+}
 
 /// Most phases planned at once: current, and a double + single support ahead, and a spare.
 pub const MAX_PHASES: usize = 4;
@@ -27,6 +37,8 @@ impl Scheduled {
 #[derive(Clone, Debug)]
 pub struct Timeline {
     items: [Scheduled; MAX_PHASES],
+    /// Each item's revision: new whenever the item is scheduled or may have been changed.
+    revisions: [u64; MAX_PHASES],
     len: usize,
 }
 
@@ -34,6 +46,7 @@ impl Timeline {
     pub fn new(first: Scheduled) -> Timeline {
         Timeline {
             items: [first; MAX_PHASES],
+            revisions: [next_revision(); MAX_PHASES],
             len: 1,
         }
     }
@@ -42,7 +55,9 @@ impl Timeline {
         &self.items[0]
     }
 
+    /// The current phase, to change: it gets a new revision.
     pub fn current_mut(&mut self) -> &mut Scheduled {
+        self.revisions[0] = next_revision();
         &mut self.items[0]
     }
 
@@ -73,6 +88,7 @@ impl Timeline {
             return false;
         }
         self.items[self.len] = s;
+        self.revisions[self.len] = next_revision();
         self.len += 1;
         true
     }
@@ -88,6 +104,7 @@ impl Timeline {
             return false;
         }
         self.items.copy_within(1..self.len, 0);
+        self.revisions.copy_within(1..self.len, 0);
         self.len -= 1;
         true
     }
@@ -99,13 +116,20 @@ impl Timeline {
 
     /// The phase that is active at `t` and the time into it; past the end, the last phase.
     pub fn at(&self, t: f64) -> (&Scheduled, f64) {
-        for s in &self.items[..self.len] {
+        let (s, local, _) = self.at_revision(t);
+        (s, local)
+    }
+
+    /// [`Timeline::at`], and the revision of the phase: what `t` evaluates to is the same
+    /// while the phase at `t` has the same revision.
+    pub fn at_revision(&self, t: f64) -> (&Scheduled, f64, u64) {
+        for (s, &r) in self.items[..self.len].iter().zip(&self.revisions) {
             if t < s.end() {
-                return (s, t - s.t0);
+                return (s, t - s.t0, r);
             }
         }
         let s = self.last();
-        (s, t - s.t0)
+        (s, t - s.t0, self.revisions[self.len - 1])
     }
 
     /// All targets at `t`.
