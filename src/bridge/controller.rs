@@ -115,6 +115,13 @@ pub struct Outputs {
 pub trait Controller {
     fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs;
 
+    /// Whether the inputs taken since the last tick call for a tick now, out of the fixed-rate
+    /// cycle (a foot-pressure sample that changes a sole's contact state); the runtime then
+    /// ticks at once with them, and the grid goes on. No by default.
+    fn wants_tick_now(&self, _inputs: &Inputs) -> bool {
+        false
+    }
+
     /// Accepted parameter changes (already validated), with the full new set.
     fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
 

@@ -578,6 +578,20 @@ impl WalkerController {
 }
 
 impl Controller for WalkerController {
+    fn wants_tick_now(&self, inputs: &Inputs) -> bool {
+        [
+            (Side::Left, &inputs.foot_left),
+            (Side::Right, &inputs.foot_right),
+        ]
+        .into_iter()
+        .any(|(side, input)| {
+            input
+                .batch
+                .iter()
+                .any(|m| self.walker.pressure_changes_contact(side, &m.forces))
+        })
+    }
+
     fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
         let t = self.time(tick.now);
         self.take_inputs(tick.now, t, inputs);

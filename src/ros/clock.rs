@@ -7,6 +7,7 @@
 //! the latest due point and the skipped ones are counted as missed, as rcl timers do. A clock
 //! that goes backwards (simulator reset) restarts the grid and is counted.
 
+use super::input_wake::InputWake;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
@@ -384,6 +385,9 @@ pub enum Wait {
     Tick(Tick),
     /// Nothing due within the wait budget (no `/clock`, or simulation paused).
     Idle,
+    /// A watched input arrived before the next tick was due (wall time only): its stamp on
+    /// the node's time base and the wall instant it woke.
+    Input(Time, Instant),
 }
 
 impl Ticker {
@@ -431,13 +435,30 @@ impl Ticker {
 
     /// Waits for the next tick, at most `budget` of wall time.
     pub fn wait(&mut self, budget: Duration) -> Wait {
+        self.wait_or_input(budget, None)
+    }
+
+    /// [`Ticker::wait`]; on wall time, with `wake`, a watched input that arrives first ends
+    /// the wait early ([`Wait::Input`]).
+    pub fn wait_or_input(&mut self, budget: Duration, wake: Option<&mut InputWake>) -> Wait {
         match self.source.clone() {
-            TimeSource::Wall => self.wait_wall(budget),
+            TimeSource::Wall => self.wait_wall(budget, wake),
             TimeSource::Sim(c) => self.wait_sim(&c, budget),
         }
     }
 
-    fn wait_wall(&mut self, budget: Duration) -> Wait {
+    /// The node time of the wall instant `at` on the grid's time base (wall time only).
+    fn wall_stamp(&self, at: Instant) -> Option<Time> {
+        let (t0_sys, t0_inst) = self.wall_origin?;
+        let ns = if at >= t0_inst {
+            i64::try_from(at.duration_since(t0_inst).as_nanos()).unwrap_or(i64::MAX)
+        } else {
+            -i64::try_from(t0_inst.duration_since(at).as_nanos()).unwrap_or(i64::MAX)
+        };
+        Some(Time::from_nanos(t0_sys.saturating_add(ns)))
+    }
+
+    fn wait_wall(&mut self, budget: Duration, mut wake: Option<&mut InputWake>) -> Wait {
         let period_ns = self.grid.period_ns();
         let (t0_sys, t0_inst) = *self.wall_origin.get_or_insert_with(|| {
             // Grid time 0 is the next multiple of the period in system time, so stamps are
@@ -456,11 +477,28 @@ impl Ticker {
         let now = Instant::now();
         if now < deadline {
             let sleep = deadline - now;
-            if sleep > budget {
-                std::thread::sleep(budget);
+            let (d, idle) = if sleep > budget {
+                (budget, true)
+            } else {
+                (sleep, false)
+            };
+            let input = match wake.as_deref_mut() {
+                Some(w) => w.sleep(d),
+                None => {
+                    std::thread::sleep(d);
+                    false
+                }
+            };
+            if input {
+                let woke = Instant::now();
+                if woke < deadline {
+                    if let Some(stamp) = self.wall_stamp(woke) {
+                        return Wait::Input(stamp, woke);
+                    }
+                }
+            } else if idle {
                 return Wait::Idle;
             }
-            std::thread::sleep(sleep);
         }
         let woke = Instant::now();
         let elapsed = i64::try_from(woke.duration_since(t0_inst).as_nanos()).unwrap_or(i64::MAX);

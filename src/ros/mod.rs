@@ -35,6 +35,7 @@
 
 pub mod clock;
 pub mod error;
+pub mod input_wake;
 pub mod logger;
 pub mod logging;
 pub mod name_watch;

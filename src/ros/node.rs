@@ -196,6 +196,12 @@ impl<M: 'static + DeserializeOwned> TopicSubscription<M> {
         }
     }
 
+    /// Registers the subscription with `registry`: its poll reports `token` readable when a
+    /// sample arrives.
+    pub fn register(&mut self, registry: &mio::Registry, token: mio::Token) -> std::io::Result<()> {
+        registry.register(&mut self.inner, token, mio::Interest::READABLE)
+    }
+
     /// The newest waiting sample, if any (older ones are consumed).
     pub fn latest(&mut self, max: usize) -> Option<M> {
         let mut v = Vec::new();

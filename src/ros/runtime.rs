@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
 use super::error::NodeError;
+use super::input_wake::InputWake;
 use super::name_watch::NameWatch;
 use super::node::{RosNode, TopicPublisher, TopicSubscription};
 use super::qos;
@@ -188,6 +189,14 @@ pub struct Runtime {
     last_tick: Option<Time>,
     /// Another node with this node's name in the graph (None: the reader could not be made).
     name_watch: Option<NameWatch>,
+    /// Wakes the control thread when foot pressure arrives between ticks (wall time; None if
+    /// the poll could not be made: then inputs wait for the next tick).
+    wake: Option<InputWake>,
+    /// Inputs were taken since the last tick: the next take adds to them.
+    batch_open: bool,
+    /// Ticks run out of the fixed-rate cycle, on a sample that changed the contact state.
+    event_ticks: u64,
+    last_index: u64,
 }
 
 /// A rosbag2 recording of every input and output topic, written off the control thread.
@@ -307,6 +316,25 @@ impl Runtime {
         } else {
             TimeSource::Wall
         };
+        let (mut foot_left, mut foot_right) = (foot_left, foot_right);
+        let wake = InputWake::new()
+            .and_then(|w| {
+                for (i, sub) in [foot_left.as_mut(), foot_right.as_mut()]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let Some(sub) = sub {
+                        sub.register(w.registry(), mio::Token(i))?;
+                    }
+                }
+                Ok(w)
+            })
+            .map_err(|e| {
+                node.logger().warn(&format!(
+                    "{e}: foot pressure will wait for the next tick (no reaction between ticks)"
+                ))
+            })
+            .ok();
         Ok(Runtime {
             ticker: Ticker::new(source, period),
             node,
@@ -331,6 +359,10 @@ impl Runtime {
             recording: None,
             last_tick: None,
             name_watch,
+            wake,
+            batch_open: false,
+            event_ticks: 0,
+            last_index: 0,
         })
     }
 
@@ -822,6 +854,7 @@ impl Runtime {
                 KeyValue::new("missed_total", st.missed),
                 KeyValue::new("overruns_total", st.overruns),
                 KeyValue::new("clock_resets", st.clock_resets),
+                KeyValue::new("event_ticks_total", self.event_ticks),
                 KeyValue::new("trajectory_topic", self.trajectory.topic()),
                 KeyValue::new(
                     "trajectory_subscribers",
@@ -971,6 +1004,41 @@ impl Runtime {
         &self.last_window
     }
 
+    /// One tick at `info.now` on the inputs taken: recorded, passed to the controller, its
+    /// outputs recorded and published.
+    fn run_tick(&mut self, controller: &mut dyn Controller, info: &TickInfo, started: Instant) {
+        let now = info.now;
+        self.record_inputs(now);
+        let out = controller.tick(info, &self.inputs);
+        self.last_tick = Some(now);
+        if let Some(m) = out.trajectory {
+            self.record(|x| x.trajectory, now, now, &m);
+            self.trajectory.publish(m);
+        }
+        if let Some(m) = out.state {
+            self.record(|x| x.state, now, now, &m);
+            self.state.publish(m);
+        }
+        if let Some(m) = out.zmp {
+            self.record(|x| x.zmp, now, now, &m);
+            self.zmp.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.tf, &self.tf) {
+            self.record(|x| x.tf, now, now, &m);
+            p.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.odom, &self.odom) {
+            self.record(|x| x.odom, now, now, &m);
+            p.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.markers, &self.markers) {
+            self.record(|x| x.markers, now, now, &m);
+            p.publish(m);
+        }
+        let period = self.ticker.period();
+        self.ticker.stats.record_work(started.elapsed(), period);
+    }
+
     /// Runs until `stop` is requested.
     pub fn run(&mut self, controller: &mut dyn Controller, stop: &Shutdown) -> RunSummary {
         let log = self.node.logger().clone();
@@ -990,45 +1058,37 @@ impl Runtime {
             let budget = next_diag
                 .saturating_duration_since(Instant::now())
                 .min(Duration::from_millis(50));
-            if let Wait::Tick(t) = self.ticker.wait(budget) {
-                self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), true);
-                self.sync_sim_inputs(t.stamp);
-                self.record_inputs(t.stamp);
-                let info = TickInfo {
-                    index: t.index,
-                    now: t.stamp,
-                    period: self.ticker.period(),
-                    missed: t.missed,
-                };
-                let out = controller.tick(&info, &self.inputs);
-                let now = t.stamp;
-                self.last_tick = Some(now);
-                if let Some(m) = out.trajectory {
-                    self.record(|x| x.trajectory, now, now, &m);
-                    self.trajectory.publish(m);
+            match self.ticker.wait_or_input(budget, self.wake.as_mut()) {
+                Wait::Tick(t) => {
+                    let fresh = !std::mem::take(&mut self.batch_open);
+                    self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), fresh);
+                    self.sync_sim_inputs(t.stamp);
+                    self.last_index = t.index;
+                    let info = TickInfo {
+                        index: t.index,
+                        now: t.stamp,
+                        period: self.ticker.period(),
+                        missed: t.missed,
+                    };
+                    self.run_tick(controller, &info, t.started);
                 }
-                if let Some(m) = out.state {
-                    self.record(|x| x.state, now, now, &m);
-                    self.state.publish(m);
+                Wait::Input(stamp, woke) => {
+                    // Taken now, for this tick or the next one on the grid.
+                    self.take_inputs(stamp, woke.elapsed(), !self.batch_open);
+                    self.batch_open = true;
+                    if controller.wants_tick_now(&self.inputs) {
+                        self.batch_open = false;
+                        self.event_ticks += 1;
+                        let info = TickInfo {
+                            index: self.last_index,
+                            now: stamp,
+                            period: self.ticker.period(),
+                            missed: 0,
+                        };
+                        self.run_tick(controller, &info, woke);
+                    }
                 }
-                if let Some(m) = out.zmp {
-                    self.record(|x| x.zmp, now, now, &m);
-                    self.zmp.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.tf, &self.tf) {
-                    self.record(|x| x.tf, now, now, &m);
-                    p.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.odom, &self.odom) {
-                    self.record(|x| x.odom, now, now, &m);
-                    p.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.markers, &self.markers) {
-                    self.record(|x| x.markers, now, now, &m);
-                    p.publish(m);
-                }
-                let period = self.ticker.period();
-                self.ticker.stats.record_work(t.started.elapsed(), period);
+                Wait::Idle => {}
             }
             let now = Instant::now();
             if now >= next_diag {

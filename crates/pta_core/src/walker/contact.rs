@@ -34,6 +34,16 @@ impl PressureReject {
     }
 }
 
+/// A sole's contact state after a reading of `total` force: set at the touchdown force,
+/// cleared at the release force (hysteresis).
+fn next_contact(loaded: bool, total: f64, c: &crate::config::ContactParams) -> bool {
+    if loaded {
+        total > c.release_force
+    } else {
+        total >= c.touchdown_force
+    }
+}
+
 /// One sole's latest accepted reading.
 #[derive(Clone, Copy, Debug)]
 struct SoleInput {
@@ -156,14 +166,16 @@ impl Contact {
                 continue;
             }
             let total: f64 = s.forces[..s.n].iter().sum();
-            if self.contact[i] {
-                if total <= c.release_force {
-                    self.contact[i] = false;
-                }
-            } else if total >= c.touchdown_force {
-                self.contact[i] = true;
-            }
+            self.contact[i] = next_contact(self.contact[i], total, c);
         }
+    }
+
+    /// Whether a reading of `forces` on `side` would flip that sole's contact state (a
+    /// touchdown or a release), the data being live as of the last update.
+    pub fn would_change(&self, side: Side, forces: &[f64], params: &Params) -> bool {
+        let i = side.index();
+        let total: f64 = forces.iter().sum();
+        self.live && next_contact(self.contact[i], total, &params.contact) != self.contact[i]
     }
 
     /// Fresh data on both soles.

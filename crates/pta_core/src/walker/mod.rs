@@ -238,6 +238,12 @@ impl Walker {
             .accept(&self.model, side, now, forces, &mut self.counters)
     }
 
+    /// Whether a reading of `forces` on `side` would change that sole's contact state (a
+    /// touchdown or a release) at the next tick: a reading worth reacting to at once.
+    pub fn pressure_changes_contact(&self, side: Side, forces: &[f64]) -> bool {
+        self.contact.would_change(side, forces, &self.params)
+    }
+
     /// Age of the older of the two soles' latest readings (infinite before any).
     pub fn sensor_age(&self, now: f64) -> f64 {
         self.contact.sensor_age(now)
