@@ -122,6 +122,13 @@ pub trait Controller {
         false
     }
 
+    /// The tick out of the cycle that [`Controller::wants_tick_now`] asked for; by default a
+    /// tick like any other. Its outputs must not depend on its being out of the cycle beyond
+    /// its time and inputs (replay runs it as a tick).
+    fn tick_now(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
+        self.tick(tick, inputs)
+    }
+
     /// Accepted parameter changes (already validated), with the full new set.
     fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
 

@@ -258,6 +258,21 @@ impl WalkerController {
     /// `now` is the tick's time and `t` the same on the walker's time base; a sample is given
     /// to the walker at its arrival (`Latest::arrivals`), so freshness is judged by when the
     /// data came, not by when the tick took it.
+    /// A tick: in the fixed-rate cycle (with the design search's share) or out of it.
+    fn tick_walker(&mut self, tick: &TickInfo, inputs: &Inputs, in_cycle: bool) -> Outputs {
+        let t = self.time(tick.now);
+        self.take_inputs(tick.now, t, inputs);
+        if in_cycle {
+            self.walker.tick(t);
+        } else {
+            self.walker.tick_out_of_cycle(t);
+        }
+        self.log_events();
+        let mut out = self.outputs(tick.now, t);
+        self.odometry_and_markers(tick.now, t, &mut out);
+        out
+    }
+
     fn take_inputs(&mut self, now: Time, t: f64, inputs: &Inputs) {
         for (side, input) in [
             (Side::Left, &inputs.foot_left),
@@ -593,13 +608,11 @@ impl Controller for WalkerController {
     }
 
     fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
-        let t = self.time(tick.now);
-        self.take_inputs(tick.now, t, inputs);
-        self.walker.tick(t);
-        self.log_events();
-        let mut out = self.outputs(tick.now, t);
-        self.odometry_and_markers(tick.now, t, &mut out);
-        out
+        self.tick_walker(tick, inputs, true)
+    }
+
+    fn tick_now(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
+        self.tick_walker(tick, inputs, false)
     }
 
     fn parameters_changed(&mut self, changed: &[(String, ParamValue)], all: &ParamSet) {

@@ -1006,10 +1006,20 @@ impl Runtime {
 
     /// One tick at `info.now` on the inputs taken: recorded, passed to the controller, its
     /// outputs recorded and published.
-    fn run_tick(&mut self, controller: &mut dyn Controller, info: &TickInfo, started: Instant) {
+    fn run_tick(
+        &mut self,
+        controller: &mut dyn Controller,
+        info: &TickInfo,
+        started: Instant,
+        in_cycle: bool,
+    ) {
         let now = info.now;
         self.record_inputs(now);
-        let out = controller.tick(info, &self.inputs);
+        let out = if in_cycle {
+            controller.tick(info, &self.inputs)
+        } else {
+            controller.tick_now(info, &self.inputs)
+        };
         self.last_tick = Some(now);
         if let Some(m) = out.trajectory {
             self.record(|x| x.trajectory, now, now, &m);
@@ -1070,7 +1080,7 @@ impl Runtime {
                         period: self.ticker.period(),
                         missed: t.missed,
                     };
-                    self.run_tick(controller, &info, t.started);
+                    self.run_tick(controller, &info, t.started, true);
                 }
                 Wait::Input(stamp, woke) => {
                     // Taken now, for this tick or the next one on the grid.
@@ -1085,7 +1095,7 @@ impl Runtime {
                             period: self.ticker.period(),
                             missed: 0,
                         };
-                        self.run_tick(controller, &info, woke);
+                        self.run_tick(controller, &info, woke, false);
                     }
                 }
                 Wait::Idle => {}

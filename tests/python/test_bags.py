@@ -242,6 +242,9 @@ def test_replay_reproduces_the_live_recording(live_bag):
     read, _ = read_mcap_ros2(live_bag["mcap"])
     assert rep["complete"] is True
     assert rep["ticks_compared"] == len(read["/joint_trajectory"]) > 1000
+    # touchdowns and releases were reacted to out of the cycle, and replayed as ticks
+    _, event_ticks = last_diag_value(read["/diagnostics"], ": control loop", "event_ticks_total")
+    assert int(event_ticks) > 0
     assert rep["compared"]["/pta_walker/state"] == len(read["/pta_walker/state"])
     assert rep["compared"]["/pta_walker/zmp"] >= len(read["/pta_walker/zmp"])
     assert rep["mismatched_messages"] == 0 and rep["anomalies"] == []

@@ -298,6 +298,18 @@ impl Walker {
 
     /// Advances the controller to time `t` and computes the status and the setpoint window.
     pub fn tick(&mut self, t: f64) -> &Status {
+        self.tick_with(t, true)
+    }
+
+    /// [`Walker::tick`] for a tick out of the fixed-rate cycle (a reaction to an input the
+    /// moment it arrives): the same, without this tick's share of a step's design search, so
+    /// that the reaction does not wait for it. The search's result does not depend on how it
+    /// is spread over ticks, so neither does anything published.
+    pub fn tick_out_of_cycle(&mut self, t: f64) -> &Status {
+        self.tick_with(t, false)
+    }
+
+    fn tick_with(&mut self, t: f64, search: bool) -> &Status {
         self.events.clear();
         self.counters.ticks += 1;
         self.contact.update(t, &self.params, &mut self.events);
@@ -313,7 +325,7 @@ impl Walker {
         let dt = self.params.control_period();
         let horizon = t + (f64::from(self.params.control.window_points) + 1.0) * dt;
         self.plan_ahead(t, horizon);
-        if !self.mode.is_standing() {
+        if search && !self.mode.is_standing() {
             let (_, ctx, st) = self.parts(t);
             planning::run_search(st.plan.search.as_mut(), ctx.model, ctx.params, st.kin);
         }
