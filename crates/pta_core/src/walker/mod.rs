@@ -326,8 +326,8 @@ impl Walker {
         let horizon = t + (f64::from(self.params.control.window_points) + 1.0) * dt;
         self.plan_ahead(t, horizon);
         if search && !self.mode.is_standing() {
-            let (_, ctx, st) = self.parts(t);
-            planning::run_search(st.plan.search.as_mut(), ctx.model, ctx.params, st.kin);
+            let (_, ctx, mut st) = self.parts(t);
+            planning::run_search_spread(&ctx, &mut st, horizon - t);
         }
         let in_single = self.mode.in_single_support();
         self.feedback

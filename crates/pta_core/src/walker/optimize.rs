@@ -144,6 +144,14 @@ impl DesignSearch {
     pub fn is_done(&self) -> bool {
         self.stage == Stage::Done
     }
+    /// Evaluations it may still make (at most; it usually ends sooner).
+    pub fn evaluations_left(&self) -> usize {
+        if self.is_done() {
+            0
+        } else {
+            MAX_EVALUATIONS.saturating_sub(self.evaluations) + 1
+        }
+    }
 
     /// Spends at most `budget` evaluations; true when the search is complete.
     pub fn run(&mut self, model: &RobotModel, kin: &mut Kinematics, budget: usize) -> bool {

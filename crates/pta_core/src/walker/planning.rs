@@ -22,6 +22,37 @@ pub fn search_budget(params: &Params) -> usize {
     ((params.control_period() / SEARCH_EVALUATION_COST / 20.0) as usize).clamp(1, 64)
 }
 
+/// Advances the walk's design search (the next step's) by an even share of what is left of it
+/// over the ticks until it may be needed, at most [`search_budget`]: it is needed when the
+/// planning reaches past the last single support of the timeline, at the earliest once that
+/// support has run `contact.min_swing_fraction` of its swing (an early touchdown) and the
+/// window's `horizon` [s] before. So no tick carries more of the search than it must.
+pub fn run_search_spread(ctx: &TickContext, st: &mut TickState, horizon: f64) {
+    let Some(search) = st.plan.search.as_mut() else {
+        return;
+    };
+    let cap = search_budget(ctx.params);
+    let tl = &st.plan.timeline;
+    let last_single = (0..tl.len())
+        .rev()
+        .map(|i| tl.get(i))
+        .find(|s| s.phase.kind == PhaseKind::Single);
+    let budget = match last_single {
+        Some(s) => {
+            let due = s.t0 + ctx.params.contact.min_swing_fraction * s.phase.duration - horizon;
+            let ticks = ((due - ctx.t) / ctx.params.control_period()).floor();
+            if ticks >= 1.0 {
+                let left = search.evaluations_left() as f64;
+                ((left / ticks).ceil() as usize).clamp(1, cap)
+            } else {
+                cap
+            }
+        }
+        None => cap,
+    };
+    search.run(ctx.model, st.kin, budget);
+}
+
 /// Advances a design search by this tick's budget; true when it is complete.
 pub fn run_search(
     search: Option<&mut DesignSearch>,
