@@ -458,7 +458,7 @@ impl Ticker {
         Some(Time::from_nanos(t0_sys.saturating_add(ns)))
     }
 
-    fn wait_wall(&mut self, budget: Duration, mut wake: Option<&mut InputWake>) -> Wait {
+    fn wait_wall(&mut self, budget: Duration, wake: Option<&mut InputWake>) -> Wait {
         let period_ns = self.grid.period_ns();
         let (t0_sys, t0_inst) = *self.wall_origin.get_or_insert_with(|| {
             // Grid time 0 is the next multiple of the period in system time, so stamps are
@@ -482,7 +482,7 @@ impl Ticker {
             } else {
                 (sleep, false)
             };
-            let input = match wake.as_deref_mut() {
+            let input = match wake {
                 Some(w) => w.sleep(d),
                 None => {
                     std::thread::sleep(d);

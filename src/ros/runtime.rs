@@ -598,7 +598,11 @@ impl Runtime {
     /// measured against the system clock when it is taken (RustDDS stamps it on that clock)
     /// and carried over to the tick's time base, so a step of the system clock (NTP) between
     /// the node's start and now does not make every sample look old or new.
-    fn take_inputs(&mut self, now: Time, since_deadline: Duration, fresh: bool) {
+    ///
+    /// Between ticks (`all` false) only the foot pressure is taken: the other inputs' batches
+    /// are started (emptied, if `fresh`) but not filled, so a tick out of the cycle sees no
+    /// new sample of them (nor records one twice) and the next tick takes what came since.
+    fn take_inputs(&mut self, now: Time, since_deadline: Duration, fresh: bool, all: bool) {
         let max = self.cfg.max_samples_per_tick;
         let wall = matches!(self.ticker.source(), TimeSource::Wall);
         let since = i64::try_from(since_deadline.as_nanos()).unwrap_or(i64::MAX);
@@ -611,10 +615,15 @@ impl Runtime {
             since_deadline: i64,
             wall: bool,
             fresh: bool,
+            drain: bool,
         ) {
             if fresh {
                 slot.batch.clear();
                 slot.arrivals.clear();
+            }
+            if !drain {
+                slot.new = slot.batch.len();
+                return;
             }
             let mut got = Vec::new();
             sub.drain_arrivals(DRAIN_CAP, &mut got);
@@ -655,6 +664,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                true,
             );
         }
         if let Some(sub) = self.foot_right.as_mut() {
@@ -666,6 +676,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                true,
             );
         }
         if let Some(sub) = self.wrench_left.as_mut() {
@@ -677,6 +688,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                all,
             );
         }
         if let Some(sub) = self.wrench_right.as_mut() {
@@ -688,6 +700,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                all,
             );
         }
         take(
@@ -698,6 +711,7 @@ impl Runtime {
             since,
             wall,
             fresh,
+            all,
         );
         take(
             &mut self.cmd_vel,
@@ -707,6 +721,7 @@ impl Runtime {
             since,
             wall,
             fresh,
+            all,
         );
     }
 
@@ -743,7 +758,7 @@ impl Runtime {
             || behind_j(&i.joint_states);
         while waiting && Instant::now() < deadline {
             std::thread::sleep(Duration::from_micros(100));
-            self.take_inputs(now, Duration::ZERO, false);
+            self.take_inputs(now, Duration::ZERO, false, true);
             let i = &self.inputs;
             waiting = behind(&i.foot_left)
                 || behind(&i.foot_right)
@@ -1065,13 +1080,18 @@ impl Runtime {
         let mut next_diag = Instant::now() + self.cfg.diagnostics_period;
         while !stop.requested() {
             self.apply_param_changes(controller);
-            let budget = next_diag
-                .saturating_duration_since(Instant::now())
-                .min(Duration::from_millis(50));
+            // With a batch open the diagnostics wait for the next tick, which comes first.
+            let budget = if self.batch_open {
+                Duration::from_millis(50)
+            } else {
+                next_diag
+                    .saturating_duration_since(Instant::now())
+                    .min(Duration::from_millis(50))
+            };
             match self.ticker.wait_or_input(budget, self.wake.as_mut()) {
                 Wait::Tick(t) => {
                     let fresh = !std::mem::take(&mut self.batch_open);
-                    self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), fresh);
+                    self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), fresh, true);
                     self.sync_sim_inputs(t.stamp);
                     self.last_index = t.index;
                     let info = TickInfo {
@@ -1084,7 +1104,7 @@ impl Runtime {
                 }
                 Wait::Input(stamp, woke) => {
                     // Taken now, for this tick or the next one on the grid.
-                    self.take_inputs(stamp, woke.elapsed(), !self.batch_open);
+                    self.take_inputs(stamp, woke.elapsed(), !self.batch_open, false);
                     self.batch_open = true;
                     if controller.wants_tick_now(&self.inputs) {
                         self.batch_open = false;
@@ -1101,7 +1121,9 @@ impl Runtime {
                 Wait::Idle => {}
             }
             let now = Instant::now();
-            if now >= next_diag {
+            // Not while samples taken between ticks wait for the next one: the counts would
+            // include inputs no tick has seen (nor recorded) yet.
+            if now >= next_diag && !self.batch_open {
                 self.publish_diagnostics(controller);
                 next_diag += self.cfg.diagnostics_period;
                 if next_diag < now {
