@@ -11,6 +11,9 @@
 #[path = "../src/testing.rs"]
 mod testing;
 
+mod common;
+use common::Lcg;
+
 use proptest::prelude::*;
 use pta_core::{PhaseKind, RobotModel, Side, StepCommand, Support, Walker};
 use std::sync::Arc;
@@ -61,19 +64,6 @@ fn load_value(class: u8) -> f64 {
         5 => 1e6,
         6 => 1e300,
         _ => f64::MAX,
-    }
-}
-
-/// A tiny deterministic generator for the per-tick draws (the case's seed comes from proptest).
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 33
     }
 }
 

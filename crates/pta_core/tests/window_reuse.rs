@@ -6,6 +6,9 @@
 #[path = "../src/testing.rs"]
 mod testing;
 
+mod common;
+use common::Lcg;
+
 use pta_core::{Params, PhaseKind, Side, StepCommand, Support, Value, Walker};
 use std::sync::Arc;
 
@@ -24,21 +27,6 @@ enum Stream {
     Flicker(u64),
     /// Random loads, a different draw each tick.
     Noise,
-}
-
-struct Lcg(u64);
-
-impl Lcg {
-    fn next(&mut self) -> u64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        self.0 >> 33
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() % 1_000_000) as f64 / 1e6
-    }
 }
 
 fn forces(s: &pta_core::Status, stream: Stream, side: Side, tick: u64, rng: &mut Lcg) -> [f64; 3] {
