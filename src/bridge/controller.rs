@@ -117,6 +117,20 @@ pub struct Outputs {
 pub trait Controller {
     fn tick(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs;
 
+    /// Whether the inputs taken since the last tick call for a tick now, out of the fixed-rate
+    /// cycle (a foot-pressure sample that changes a sole's contact state); the runtime then
+    /// ticks at once with them, and the grid goes on. No by default.
+    fn wants_tick_now(&self, _inputs: &Inputs) -> bool {
+        false
+    }
+
+    /// The tick out of the cycle that [`Controller::wants_tick_now`] asked for; by default a
+    /// tick like any other. Its outputs must not depend on its being out of the cycle beyond
+    /// its time and inputs (replay runs it as a tick).
+    fn tick_now(&mut self, tick: &TickInfo, inputs: &Inputs) -> Outputs {
+        self.tick(tick, inputs)
+    }
+
     /// Accepted parameter changes (already validated), with the full new set.
     fn parameters_changed(&mut self, _changed: &[(String, ParamValue)], _all: &ParamSet) {}
 

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use super::clock::{Ticker, TimeSource, Wait, WindowStats};
 use super::error::NodeError;
+use super::input_wake::InputWake;
 use super::name_watch::NameWatch;
 use super::node::{RosNode, TopicPublisher, TopicSubscription};
 use super::qos;
@@ -189,6 +190,14 @@ pub struct Runtime {
     last_tick: Option<Time>,
     /// Another node with this node's name in the graph (None: the reader could not be made).
     name_watch: Option<NameWatch>,
+    /// Wakes the control thread when foot pressure arrives between ticks (wall time; None if
+    /// the poll could not be made: then inputs wait for the next tick).
+    wake: Option<InputWake>,
+    /// Inputs were taken since the last tick: the next take adds to them.
+    batch_open: bool,
+    /// Ticks run out of the fixed-rate cycle, on a sample that changed the contact state.
+    event_ticks: u64,
+    last_index: u64,
 }
 
 /// A rosbag2 recording of every input and output topic, written off the control thread.
@@ -310,6 +319,25 @@ impl Runtime {
         } else {
             TimeSource::Wall
         };
+        let (mut foot_left, mut foot_right) = (foot_left, foot_right);
+        let wake = InputWake::new()
+            .and_then(|w| {
+                for (i, sub) in [foot_left.as_mut(), foot_right.as_mut()]
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let Some(sub) = sub {
+                        sub.register(w.registry(), mio::Token(i))?;
+                    }
+                }
+                Ok(w)
+            })
+            .map_err(|e| {
+                node.logger().warn(&format!(
+                    "{e}: foot pressure will wait for the next tick (no reaction between ticks)"
+                ))
+            })
+            .ok();
         Ok(Runtime {
             ticker: Ticker::new(source, period),
             node,
@@ -335,6 +363,10 @@ impl Runtime {
             recording: None,
             last_tick: None,
             name_watch,
+            wake,
+            batch_open: false,
+            event_ticks: 0,
+            last_index: 0,
         })
     }
 
@@ -579,7 +611,11 @@ impl Runtime {
     /// measured against the system clock when it is taken (RustDDS stamps it on that clock)
     /// and carried over to the tick's time base, so a step of the system clock (NTP) between
     /// the node's start and now does not make every sample look old or new.
-    fn take_inputs(&mut self, now: Time, since_deadline: Duration, fresh: bool) {
+    ///
+    /// Between ticks (`all` false) only the foot pressure is taken: the other inputs' batches
+    /// are started (emptied, if `fresh`) but not filled, so a tick out of the cycle sees no
+    /// new sample of them (nor records one twice) and the next tick takes what came since.
+    fn take_inputs(&mut self, now: Time, since_deadline: Duration, fresh: bool, all: bool) {
         let max = self.cfg.max_samples_per_tick;
         let wall = matches!(self.ticker.source(), TimeSource::Wall);
         let since = i64::try_from(since_deadline.as_nanos()).unwrap_or(i64::MAX);
@@ -592,10 +628,15 @@ impl Runtime {
             since_deadline: i64,
             wall: bool,
             fresh: bool,
+            drain: bool,
         ) {
             if fresh {
                 slot.batch.clear();
                 slot.arrivals.clear();
+            }
+            if !drain {
+                slot.new = slot.batch.len();
+                return;
             }
             let mut got = Vec::new();
             sub.drain_arrivals(DRAIN_CAP, &mut got);
@@ -636,6 +677,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                true,
             );
         }
         if let Some(sub) = self.foot_right.as_mut() {
@@ -647,6 +689,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                true,
             );
         }
         if let Some(sub) = self.wrench_left.as_mut() {
@@ -658,6 +701,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                all,
             );
         }
         if let Some(sub) = self.wrench_right.as_mut() {
@@ -669,6 +713,7 @@ impl Runtime {
                 since,
                 wall,
                 fresh,
+                all,
             );
         }
         take(
@@ -679,6 +724,7 @@ impl Runtime {
             since,
             wall,
             fresh,
+            all,
         );
         take(
             &mut self.imu,
@@ -688,6 +734,7 @@ impl Runtime {
             since,
             wall,
             fresh,
+            all,
         );
         take(
             &mut self.cmd_vel,
@@ -697,6 +744,7 @@ impl Runtime {
             since,
             wall,
             fresh,
+            all,
         );
     }
 
@@ -740,7 +788,7 @@ impl Runtime {
             || behind_i(&i.imu);
         while waiting && Instant::now() < deadline {
             std::thread::sleep(Duration::from_micros(100));
-            self.take_inputs(now, Duration::ZERO, false);
+            self.take_inputs(now, Duration::ZERO, false, true);
             let i = &self.inputs;
             waiting = behind(&i.foot_left)
                 || behind(&i.foot_right)
@@ -852,6 +900,7 @@ impl Runtime {
                 KeyValue::new("missed_total", st.missed),
                 KeyValue::new("overruns_total", st.overruns),
                 KeyValue::new("clock_resets", st.clock_resets),
+                KeyValue::new("event_ticks_total", self.event_ticks),
                 KeyValue::new("trajectory_topic", self.trajectory.topic()),
                 KeyValue::new(
                     "trajectory_subscribers",
@@ -1009,6 +1058,51 @@ impl Runtime {
         &self.last_window
     }
 
+    /// One tick at `info.now` on the inputs taken: recorded, passed to the controller, its
+    /// outputs recorded and published.
+    fn run_tick(
+        &mut self,
+        controller: &mut dyn Controller,
+        info: &TickInfo,
+        started: Instant,
+        in_cycle: bool,
+    ) {
+        let now = info.now;
+        self.record_inputs(now);
+        let out = if in_cycle {
+            controller.tick(info, &self.inputs)
+        } else {
+            controller.tick_now(info, &self.inputs)
+        };
+        self.last_tick = Some(now);
+        if let Some(m) = out.trajectory {
+            self.record(|x| x.trajectory, now, now, &m);
+            self.trajectory.publish(m);
+        }
+        if let Some(m) = out.state {
+            self.record(|x| x.state, now, now, &m);
+            self.state.publish(m);
+        }
+        if let Some(m) = out.zmp {
+            self.record(|x| x.zmp, now, now, &m);
+            self.zmp.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.tf, &self.tf) {
+            self.record(|x| x.tf, now, now, &m);
+            p.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.odom, &self.odom) {
+            self.record(|x| x.odom, now, now, &m);
+            p.publish(m);
+        }
+        if let (Some(m), Some(p)) = (out.markers, &self.markers) {
+            self.record(|x| x.markers, now, now, &m);
+            p.publish(m);
+        }
+        let period = self.ticker.period();
+        self.ticker.stats.record_work(started.elapsed(), period);
+    }
+
     /// Runs until `stop` is requested.
     pub fn run(&mut self, controller: &mut dyn Controller, stop: &Shutdown) -> RunSummary {
         let log = self.node.logger().clone();
@@ -1025,51 +1119,50 @@ impl Runtime {
         let mut next_diag = Instant::now() + self.cfg.diagnostics_period;
         while !stop.requested() {
             self.apply_param_changes(controller);
-            let budget = next_diag
-                .saturating_duration_since(Instant::now())
-                .min(Duration::from_millis(50));
-            if let Wait::Tick(t) = self.ticker.wait(budget) {
-                self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), true);
-                self.sync_sim_inputs(t.stamp);
-                self.record_inputs(t.stamp);
-                let info = TickInfo {
-                    index: t.index,
-                    now: t.stamp,
-                    period: self.ticker.period(),
-                    missed: t.missed,
-                };
-                let out = controller.tick(&info, &self.inputs);
-                let now = t.stamp;
-                self.last_tick = Some(now);
-                if let Some(m) = out.trajectory {
-                    self.record(|x| x.trajectory, now, now, &m);
-                    self.trajectory.publish(m);
+            // With a batch open the diagnostics wait for the next tick, which comes first.
+            let budget = if self.batch_open {
+                Duration::from_millis(50)
+            } else {
+                next_diag
+                    .saturating_duration_since(Instant::now())
+                    .min(Duration::from_millis(50))
+            };
+            match self.ticker.wait_or_input(budget, self.wake.as_mut()) {
+                Wait::Tick(t) => {
+                    let fresh = !std::mem::take(&mut self.batch_open);
+                    self.take_inputs(t.stamp, t.lateness + t.started.elapsed(), fresh, true);
+                    self.sync_sim_inputs(t.stamp);
+                    self.last_index = t.index;
+                    let info = TickInfo {
+                        index: t.index,
+                        now: t.stamp,
+                        period: self.ticker.period(),
+                        missed: t.missed,
+                    };
+                    self.run_tick(controller, &info, t.started, true);
                 }
-                if let Some(m) = out.state {
-                    self.record(|x| x.state, now, now, &m);
-                    self.state.publish(m);
+                Wait::Input(stamp, woke) => {
+                    // Taken now, for this tick or the next one on the grid.
+                    self.take_inputs(stamp, woke.elapsed(), !self.batch_open, false);
+                    self.batch_open = true;
+                    if controller.wants_tick_now(&self.inputs) {
+                        self.batch_open = false;
+                        self.event_ticks += 1;
+                        let info = TickInfo {
+                            index: self.last_index,
+                            now: stamp,
+                            period: self.ticker.period(),
+                            missed: 0,
+                        };
+                        self.run_tick(controller, &info, woke, false);
+                    }
                 }
-                if let Some(m) = out.zmp {
-                    self.record(|x| x.zmp, now, now, &m);
-                    self.zmp.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.tf, &self.tf) {
-                    self.record(|x| x.tf, now, now, &m);
-                    p.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.odom, &self.odom) {
-                    self.record(|x| x.odom, now, now, &m);
-                    p.publish(m);
-                }
-                if let (Some(m), Some(p)) = (out.markers, &self.markers) {
-                    self.record(|x| x.markers, now, now, &m);
-                    p.publish(m);
-                }
-                let period = self.ticker.period();
-                self.ticker.stats.record_work(t.started.elapsed(), period);
+                Wait::Idle => {}
             }
             let now = Instant::now();
-            if now >= next_diag {
+            // Not while samples taken between ticks wait for the next one: the counts would
+            // include inputs no tick has seen (nor recorded) yet.
+            if now >= next_diag && !self.batch_open {
                 self.publish_diagnostics(controller);
                 next_diag += self.cfg.diagnostics_period;
                 if next_diag < now {

@@ -284,6 +284,12 @@ impl Walker {
         self.halted.as_ref()
     }
 
+    /// Whether a reading of `forces` on `side` would change that sole's contact state (a
+    /// touchdown or a release) at the next tick: a reading worth reacting to at once.
+    pub fn pressure_changes_contact(&self, side: Side, forces: &[f64]) -> bool {
+        self.contact.would_change(side, forces, &self.params)
+    }
+
     /// Age of the older of the two soles' latest readings (infinite before any).
     pub fn sensor_age(&self, now: f64) -> f64 {
         self.contact.sensor_age(now)
@@ -315,6 +321,17 @@ impl Walker {
     pub fn last_step_report(&self) -> Option<&StepReport> {
         self.plan.last_report()
     }
+    /// Whether window points computed from an unchanged plan are reused (on by default). Off,
+    /// every window is computed anew; the stream is the same bit for bit either way (tested).
+    pub fn set_window_reuse(&mut self, on: bool) {
+        self.setpoints.set_reuse(on);
+    }
+
+    /// Window points (and servo-sag offsets) reused instead of computed so far.
+    pub fn reused_window_points(&self) -> u64 {
+        self.setpoints.reused()
+    }
+
     /// The phases planned so far.
     pub fn timeline(&self) -> &Timeline {
         self.plan.timeline()
@@ -327,6 +344,18 @@ impl Walker {
 
     /// Advances the controller to time `t` and computes the status and the setpoint window.
     pub fn tick(&mut self, t: f64) -> &Status {
+        self.tick_with(t, true)
+    }
+
+    /// [`Walker::tick`] for a tick out of the fixed-rate cycle (a reaction to an input the
+    /// moment it arrives): the same, without this tick's share of a step's design search, so
+    /// that the reaction does not wait for it. The search's result does not depend on how it
+    /// is spread over ticks, so neither does anything published.
+    pub fn tick_out_of_cycle(&mut self, t: f64) -> &Status {
+        self.tick_with(t, false)
+    }
+
+    fn tick_with(&mut self, t: f64, search: bool) -> &Status {
         self.events.clear();
         self.counters.ticks += 1;
         self.contact.update(t, &self.params, &mut self.events);
@@ -343,9 +372,9 @@ impl Walker {
         let dt = self.params.control_period();
         let horizon = t + (f64::from(self.params.control.window_points) + 1.0) * dt;
         self.plan_ahead(t, horizon);
-        if !self.mode.is_standing() {
-            let (_, ctx, st) = self.parts(t);
-            planning::run_search(st.plan.search.as_mut(), ctx.model, ctx.params, st.kin);
+        if search && !self.mode.is_standing() {
+            let (_, ctx, mut st) = self.parts(t);
+            planning::run_search_spread(&ctx, &mut st, horizon - t);
         }
         let in_single = self.mode.in_single_support();
         self.feedback
