@@ -10,9 +10,16 @@ use super::super::events::Event;
 use super::super::foothold::{FootholdCheck, Verdict};
 use super::super::planning::plan_replacement;
 use super::super::timeline::Scheduled;
-use super::Decided;
-use super::Mode;
 use crate::frames::Side;
+
+/// What a foothold decision leaves.
+pub enum Judged {
+    /// The double support goes on as planned.
+    OnPlan(DoubleSupport),
+    /// The foot is being re-placed: the timeline changed (the current phase ends now and the
+    /// re-placement step follows).
+    Replacing,
+}
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DoubleSupport {
@@ -40,10 +47,10 @@ impl DoubleSupport {
         st: &mut TickState,
         cur: &Scheduled,
         local: f64,
-    ) -> Decided {
+    ) -> Judged {
         let c = &ctx.params.contact;
         let Some(check) = self.check.as_mut().filter(|_| c.foothold_check) else {
-            return Decided::unchanged(Mode::DoubleSupport(self));
+            return Judged::OnPlan(self);
         };
         let side = check.side();
         match check.judge(ctx.t, ctx.model, ctx.sensors, c) {
@@ -53,7 +60,7 @@ impl DoubleSupport {
                 // A foot still settling from its touchdown is left to come to rest first.
                 let settled = cur.phase.feet[side.index()].eval(local).v.coords.norm() < 1e-9;
                 if !settled {
-                    return Decided::unchanged(Mode::DoubleSupport(self));
+                    return Judged::OnPlan(self);
                 }
                 if st.plan.foot_replacements >= c.foothold_retries {
                     check.keep();
@@ -63,7 +70,7 @@ impl DoubleSupport {
                         cop,
                         shift: None,
                     });
-                    return Decided::unchanged(Mode::DoubleSupport(self));
+                    return Judged::OnPlan(self);
                 }
                 let shift = plan_replacement(ctx, st, cur, local, side, cop);
                 st.plan.foot_replacements += 1;
@@ -73,12 +80,9 @@ impl DoubleSupport {
                     cop,
                     shift: Some(shift),
                 });
-                return Decided {
-                    mode: Mode::DoubleSupport(DoubleSupport::default()),
-                    replanned: true,
-                };
+                return Judged::Replacing;
             }
         }
-        Decided::unchanged(Mode::DoubleSupport(self))
+        Judged::OnPlan(self)
     }
 }

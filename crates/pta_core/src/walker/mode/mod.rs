@@ -26,6 +26,7 @@ mod stopping;
 mod swing;
 mod swing_ended;
 
+use double_support::Judged;
 pub use double_support::DoubleSupport;
 pub use halting::Halting;
 use late_descent::Descent;
@@ -111,6 +112,19 @@ impl From<Swing> for Decided {
                 replanned: true,
             },
             Swing::Ended(e) => e.into(),
+        }
+    }
+}
+
+impl From<Judged> for Decided {
+    fn from(j: Judged) -> Decided {
+        match j {
+            Judged::OnPlan(d) => Decided::unchanged(Mode::DoubleSupport(d)),
+            // The current phase is cut; the re-placement's double support comes next.
+            Judged::Replacing => Decided {
+                mode: Mode::DoubleSupport(DoubleSupport::default()),
+                replanned: true,
+            },
         }
     }
 }
@@ -247,7 +261,7 @@ impl Mode {
             }
             Mode::DoubleSupport(d) => {
                 if ctx.sensors.live() {
-                    d.decide(ctx, st, cur, local)
+                    d.decide(ctx, st, cur, local).into()
                 } else {
                     Decided::unchanged(Mode::DoubleSupport(d))
                 }
