@@ -24,6 +24,9 @@ const SS_SAMPLES: usize = 24;
 const DS_SAMPLES: usize = 8;
 /// Most candidate evaluations per step.
 const MAX_EVALUATIONS: usize = 240;
+/// Units of work of one evaluation, the unit a search's budget is given in: planning the
+/// candidate step, then each of its samples.
+pub const EVALUATION_UNITS: usize = 1 + (DS_SAMPLES + 1) + (SS_SAMPLES + 1);
 /// Extra knee bend and joint headroom the search keeps over the planning limits [rad].
 const SEARCH_EXTRA_KNEE_BEND: f64 = 0.02;
 const SEARCH_EXTRA_JOINT_MARGIN: f64 = 0.01;
@@ -93,6 +96,29 @@ pub struct DesignSearch {
     cursor: usize,
     improved: bool,
     evaluations: usize,
+    /// The evaluation under way, when a budget ran out inside it.
+    pending: Option<Pending>,
+}
+
+/// An evaluation begun: the candidate, its planned step, the samples taken so far.
+#[derive(Clone, Debug)]
+struct Pending {
+    design: StepDesign,
+    purpose: Purpose,
+    ds: Phase,
+    ss: Phase,
+    /// The next sample: double support 0..=DS_SAMPLES, then single support.
+    next: usize,
+    e: Evaluation,
+}
+
+/// What an evaluation's result is for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Purpose {
+    /// The initial design.
+    Init,
+    /// A candidate along coordinate `k` of the current axis.
+    Candidate { k: usize },
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -128,6 +154,7 @@ impl DesignSearch {
             cursor: 0,
             improved: false,
             evaluations: 0,
+            pending: None,
         }
     }
 
@@ -144,26 +171,48 @@ impl DesignSearch {
     pub fn is_done(&self) -> bool {
         self.stage == Stage::Done
     }
-    /// Evaluations it may still make (at most; it usually ends sooner).
-    pub fn evaluations_left(&self) -> usize {
+    /// Units of work ([`EVALUATION_UNITS`] an evaluation) it may still need if it makes at
+    /// most `evaluations` evaluations in all, or the most it may make once it made that many.
+    pub fn units_left(&self, evaluations: usize) -> usize {
         if self.is_done() {
-            0
-        } else {
-            MAX_EVALUATIONS.saturating_sub(self.evaluations) + 1
+            return 0;
         }
+        let begun = self.pending.as_ref().map_or(0, |p| 1 + p.next);
+        // Once more than `evaluations` are made: the most it may make.
+        let total = if evaluations > self.evaluations {
+            evaluations.min(MAX_EVALUATIONS + 1)
+        } else {
+            MAX_EVALUATIONS + 1
+        };
+        // the evaluations not begun, and the rest of the one under way
+        let pending = self
+            .pending
+            .as_ref()
+            .map_or(0, |_| EVALUATION_UNITS.saturating_sub(begun));
+        (total.saturating_sub(self.evaluations) * EVALUATION_UNITS + pending).max(1)
     }
 
-    /// Spends at most `budget` evaluations; true when the search is complete.
+    /// Spends at most `budget` units of work ([`EVALUATION_UNITS`] an evaluation, resumed
+    /// where the budget ran out); true when the search is complete. The result does not depend
+    /// on how the work is split.
     pub fn run(&mut self, model: &RobotModel, kin: &mut Kinematics, budget: usize) -> bool {
         let mut used = 0;
         while used < budget {
+            if let Some(mut p) = self.pending.take() {
+                let done = self.advance(model, kin, &mut p, budget - used, &mut used);
+                if done {
+                    self.conclude(p);
+                    continue;
+                }
+                self.pending = Some(p);
+                break;
+            }
             match self.stage {
                 Stage::Done => break,
                 Stage::Init => {
-                    let e = self.evaluate(model, kin, &self.design.clone());
+                    let design = self.design;
+                    self.pending = Some(self.begin(design, Purpose::Init));
                     used += 1;
-                    self.best = Some(e);
-                    self.enter(0, Axis2::X);
                 }
                 Stage::Search { round, axis } => {
                     let active =
@@ -198,23 +247,38 @@ impl DesignSearch {
                     }
                     let mut cand = self.design;
                     axis.set(&mut cand, k, nv);
-                    let e = self.evaluate(model, kin, &cand);
+                    self.pending = Some(self.begin(cand, Purpose::Candidate { k }));
                     used += 1;
-                    let best = self
-                        .best
-                        .as_ref()
-                        .map_or(f64::NEG_INFINITY, |b| axis.score(b));
-                    if axis.score(&e) > best + 1e-9 {
-                        self.design = cand;
-                        self.best = Some(e);
-                        self.improved = true;
-                        // First improvement along this coordinate: on to the next one.
-                        self.cursor = 2 * (k + 1);
-                    }
                 }
             }
         }
         self.is_done()
+    }
+
+    /// What a finished evaluation decides.
+    fn conclude(&mut self, p: Pending) {
+        match p.purpose {
+            Purpose::Init => {
+                self.best = Some(p.e);
+                self.enter(0, Axis2::X);
+            }
+            Purpose::Candidate { k } => {
+                let Stage::Search { axis, .. } = self.stage else {
+                    return;
+                };
+                let best = self
+                    .best
+                    .as_ref()
+                    .map_or(f64::NEG_INFINITY, |b| axis.score(b));
+                if axis.score(&p.e) > best + 1e-9 {
+                    self.design = p.design;
+                    self.best = Some(p.e);
+                    self.improved = true;
+                    // First improvement along this coordinate: on to the next one.
+                    self.cursor = 2 * (k + 1);
+                }
+            }
+        }
     }
 
     fn enter(&mut self, round: u8, axis: Axis2) {
@@ -250,46 +314,78 @@ impl DesignSearch {
         kin: &mut Kinematics,
         design: &StepDesign,
     ) -> Evaluation {
+        let mut p = self.begin(*design, Purpose::Init);
+        let mut used = 0;
+        self.advance(model, kin, &mut p, usize::MAX, &mut used);
+        p.e
+    }
+
+    /// Begins an evaluation: plans the candidate's step (one unit of work).
+    fn begin(&mut self, design: StepDesign, purpose: Purpose) -> Pending {
         self.evaluations += 1;
-        let (ds, ss) = plan_step(&self.gait, &self.start, self.cmd, self.separation, design);
+        let (ds, ss) = plan_step(&self.gait, &self.start, self.cmd, self.separation, &design);
+        Pending {
+            design,
+            purpose,
+            ds,
+            ss,
+            next: 0,
+            e: Evaluation {
+                ss_margin: f64::INFINITY,
+                ss_margin_x: f64::INFINITY,
+                ss_margin_y: f64::INFINITY,
+                ds_margin: f64::INFINITY,
+                failure: None,
+            },
+        }
+    }
+
+    /// Takes at most `budget` more samples of an evaluation (one unit each, added to `used`);
+    /// true when it is complete.
+    fn advance(
+        &self,
+        model: &RobotModel,
+        kin: &mut Kinematics,
+        p: &mut Pending,
+        budget: usize,
+        used: &mut usize,
+    ) -> bool {
         // The search samples a step sparsely; between samples a joint can come a little closer
         // to a limit. Searching with a little more headroom than the dense check of
         // `check_params` (and the planning limits) keeps its choices inside them.
         let mut knee = self.gait.planning_limits();
         knee.knee_bend_min += SEARCH_EXTRA_KNEE_BEND;
         knee.joint_margin += SEARCH_EXTRA_JOINT_MARGIN;
-        let mut e = Evaluation {
-            ss_margin: f64::INFINITY,
-            ss_margin_x: f64::INFINITY,
-            ss_margin_y: f64::INFINITY,
-            ds_margin: f64::INFINITY,
-            failure: None,
-        };
-        for i in 0..=DS_SAMPLES {
-            let t = ds.duration * i as f64 / DS_SAMPLES as f64;
-            match sample_margins(model, kin, &ds, t, &knee) {
-                Ok(m) => e.ds_margin = e.ds_margin.min(m.signed),
-                Err(f) => {
-                    e.failure = Some(f);
-                    return e;
-                }
+        let mut taken = 0;
+        while p.next <= DS_SAMPLES + 1 + SS_SAMPLES {
+            if taken == budget {
+                *used += taken;
+                return false;
             }
-        }
-        for i in 0..=SS_SAMPLES {
-            let t = ss.duration * i as f64 / SS_SAMPLES as f64;
-            match sample_margins(model, kin, &ss, t, &knee) {
+            taken += 1;
+            let i = p.next;
+            p.next += 1;
+            let (phase, n, k) = if i <= DS_SAMPLES {
+                (&p.ds, DS_SAMPLES, i)
+            } else {
+                (&p.ss, SS_SAMPLES, i - DS_SAMPLES - 1)
+            };
+            let t = phase.duration * k as f64 / n as f64;
+            match sample_margins(model, kin, phase, t, &knee) {
+                Ok(m) if i <= DS_SAMPLES => p.e.ds_margin = p.e.ds_margin.min(m.signed),
                 Ok(m) => {
-                    e.ss_margin = e.ss_margin.min(m.signed);
-                    e.ss_margin_x = e.ss_margin_x.min(m.x);
-                    e.ss_margin_y = e.ss_margin_y.min(m.y);
+                    p.e.ss_margin = p.e.ss_margin.min(m.signed);
+                    p.e.ss_margin_x = p.e.ss_margin_x.min(m.x);
+                    p.e.ss_margin_y = p.e.ss_margin_y.min(m.y);
                 }
                 Err(f) => {
-                    e.failure = Some(f);
-                    return e;
+                    p.e.failure = Some(f);
+                    break;
                 }
             }
         }
-        e
+        *used += taken;
+        true
     }
 }
 
@@ -401,5 +497,83 @@ pub fn support_of(model: &RobotModel, support: Support, feet: &[Motion; 2]) -> (
             0.5 * (feet[0].p.z() + feet[1].p.z()),
             Polygon::hull_of(&sole(0), &sole(1)),
         ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::{Point3, Side, Vector};
+    use crate::gait::trajectory::{PhaseKind, Traj3};
+
+    /// A search's result does not depend on how its work is split: in budgets of one unit
+    /// (every sample apart), of a few units (evaluations split anywhere inside), of whole
+    /// evaluations, or all at once; with the kinematics buffer used for something else
+    /// between the pieces, as the walker's ticks do.
+    #[test]
+    fn the_result_is_the_same_however_the_work_is_split() {
+        let p = crate::testing::bundled_params().expect("params");
+        let model = crate::testing::bundled_model(&p).expect("model");
+        let start = StepStart {
+            hip: Motion {
+                p: Point3::new(0.0, -0.075, p.gait.hip_height),
+                v: Vector::new(0.015, 0.0, 0.0),
+                a: Default::default(),
+            },
+            feet: [
+                Traj3::hold(Point3::new(0.1, 0.056, 0.0)),
+                Traj3::hold(Point3::new(0.0, -0.056, 0.0)),
+            ],
+            kind: PhaseKind::Double,
+            stance: Side::Left,
+            step: 2,
+            landing_bias: 0.0,
+        };
+        let cmd = StepCommand {
+            length: p.gait.step_length,
+            lateral: 0.0,
+        };
+        let sep = model.foot_separation();
+        let mut kin = Kinematics::for_dynamics(&model);
+        let whole = optimise(&model, &p.gait, start, cmd, sep, &mut kin);
+        assert!(whole.evaluations > 10, "{whole:?}");
+        // something else computed with the buffer between the pieces
+        let (ds, _) = plan_step(&p.gait, &start, cmd, sep, &whole.design);
+        let other = ds.eval(0.3 * ds.duration);
+        let j = model
+            .solve_legs(&other.hip, &other.feet)
+            .expect("reachable");
+        for budget in [
+            1,
+            2,
+            7,
+            EVALUATION_UNITS - 1,
+            EVALUATION_UNITS,
+            3 * EVALUATION_UNITS + 5,
+        ] {
+            let mut s = DesignSearch::new(&model, &p.gait, start, cmd, sep);
+            let mut pieces = 0;
+            let mut left = s.units_left(usize::MAX);
+            while !s.run(&model, &mut kin, budget) {
+                kin.update(&model, &other.hip, &j.q, &j.qd, &j.qdd);
+                pieces += 1;
+                assert!(pieces < 100_000, "budget {budget}: no end");
+                let now = s.units_left(usize::MAX);
+                assert!(
+                    now < left,
+                    "budget {budget}: no progress ({now} of {left} left)"
+                );
+                left = now;
+            }
+            assert_eq!(s.report(), whole, "budget {budget}");
+            assert_eq!(s.units_left(usize::MAX), 0);
+            if budget < EVALUATION_UNITS {
+                // split inside evaluations: more pieces than evaluations
+                assert!(
+                    pieces >= whole.evaluations,
+                    "budget {budget}: {pieces} pieces"
+                );
+            }
+        }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::context::{TickContext, TickState};
 use super::foothold::replacement_shift;
-use super::optimize::{DesignSearch, StepReport};
+use super::optimize::{DesignSearch, StepReport, EVALUATION_UNITS};
 use super::timeline::Scheduled;
 use crate::config::Params;
 use crate::frames::{Motion, Odom, Point2, Point3, Side, Sole, Support, Vector2};
@@ -16,18 +16,28 @@ use crate::robot::{Kinematics, RobotModel};
 /// depend on it.
 const SEARCH_EVALUATION_COST: f64 = 25e-6;
 
-/// Evaluations the design search may spend per tick: about a twentieth of the control period
-/// at the measured cost of an evaluation.
+/// Units of work ([`EVALUATION_UNITS`] an evaluation: planning a candidate, then each of its
+/// samples) the design search may spend per tick: about a twentieth of the control period at
+/// the measured cost of an evaluation.
 pub fn search_budget(params: &Params) -> usize {
-    ((params.control_period() / SEARCH_EVALUATION_COST / 20.0) as usize).clamp(1, 64)
+    let evaluations = params.control_period() / SEARCH_EVALUATION_COST / 20.0;
+    ((evaluations * EVALUATION_UNITS as f64) as usize).clamp(1, 64 * EVALUATION_UNITS)
 }
 
 /// Advances the walk's design search (the next step's) by an even share of what is left of it
 /// over the ticks until it may be needed, at most [`search_budget`]: it is needed when the
 /// planning reaches past the last single support of the timeline, at the earliest once that
 /// support has run `contact.min_swing_fraction` of its swing (an early touchdown) and the
-/// window's `horizon` [s] before. So no tick carries more of the search than it must.
+/// window's `horizon` [s] before. What is left is reckoned from the last search's number of
+/// evaluations with a quarter more (from the most a search makes once that is spent, or with
+/// no search before), so no tick carries more of the search than it must; the work is split
+/// within an evaluation, down to one sample.
 pub fn run_search_spread(ctx: &TickContext, st: &mut TickState, horizon: f64) {
+    let expected = st
+        .plan
+        .last_report
+        .as_ref()
+        .map_or(usize::MAX, |r| r.evaluations + r.evaluations / 4 + 4);
     let Some(search) = st.plan.search.as_mut() else {
         return;
     };
@@ -42,7 +52,7 @@ pub fn run_search_spread(ctx: &TickContext, st: &mut TickState, horizon: f64) {
             let due = s.t0 + ctx.params.contact.min_swing_fraction * s.phase.duration - horizon;
             let ticks = ((due - ctx.t) / ctx.params.control_period()).floor();
             if ticks >= 1.0 {
-                let left = search.evaluations_left() as f64;
+                let left = search.units_left(expected) as f64;
                 ((left / ticks).ceil() as usize).clamp(1, cap)
             } else {
                 cap
