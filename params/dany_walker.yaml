@@ -46,6 +46,14 @@ pta_walker:
       first_support: left           # stance side of the first step
       knee_bend_min: 0.3            # rad: planned steps keep the knees at least this bent
       joint_limit_margin: 0.05      # rad of headroom inside the URDF limits (servo compensation, feedback)
+      generator: pta                # hip pattern: pta, ohishi_ipm, kajita_preview, park_gcipm, vanderpol (README "Comparison systems")
+      pendulum_height: 0.0          # m, comparison generators' pendulum/cart height (0: their mass model's)
+      pendulum_offset_y: 0.01       # m, IPMs: pendulum beside the stance foot at the support exchange; vanderpol: at the extreme
+      zmp_inset_y: 0.025            # m, kajita_preview's reference ZMP / park_gcipm's pivot inside the stance sole's centre
+      com_offset_x: 0.0             # m, comparison generators' mass point ahead of the hip (bundled URDF's CoM: 0.0203; 0 keeps 10 cm steps in the knees' reach)
+      leg_mass_share: 0.39          # one leg's mass / robot mass (bundled URDF: 0.804 / 2.063 kg)
+      preview_horizon: 1.6          # s, kajita_preview's preview (Kajita 2003: 1.6 s)
+      vanderpol_mu: 3.0             # vanderpol: mu / omega, the limit cycle's shape (3: the hip dwells over the stance foot)
     # Touchdown from the swing sole's force, and terrain adaptation.
     contact:
       touchdown_force: 2.0          # N (10 % of the robot's weight)

@@ -1031,3 +1031,46 @@ fn a_sole_fully_on_raised_ground_is_kept_and_re_placements_are_bounded() {
     );
     assert!(w.counters().foot_replacements as usize <= 2 * (kept + 3));
 }
+
+#[test]
+fn generator_changes_only_while_standing() {
+    let (model, p) = setup();
+    let period = p.step_period();
+    let mut w = Walker::new(model, p.clone(), 0.0).expect("walker");
+    run(&mut w, None, 0.0, 0.5);
+    // Standing: taken at once.
+    let mut kajita = p.clone();
+    kajita
+        .set("gait.generator", &Value::String("kajita_preview".into()))
+        .expect("name");
+    w.set_params(kajita.clone()).expect("standing: accepted");
+    assert_eq!(w.requested_params().gait.generator.name(), "kajita_preview");
+    w.set_command(0.1 / period, 0.0);
+    run(&mut w, None, 0.5, 0.5 + p.gait.start_duration + 0.5);
+    assert_eq!(w.status().phase, PhaseKind::Single);
+    // Walking: refused with the reason, nothing changed.
+    let mut ohishi = kajita.clone();
+    ohishi
+        .set("gait.generator", &Value::String("ohishi_ipm".into()))
+        .expect("name");
+    let e = w.set_params(ohishi).unwrap_err().to_string();
+    assert!(
+        e.contains("gait.generator") && e.contains("only while standing"),
+        "{e}"
+    );
+    assert_eq!(w.requested_params().gait.generator.name(), "kajita_preview");
+    // Other gait changes still stage while walking.
+    let mut slower = kajita.clone();
+    slower.gait.swing_height = 0.025;
+    w.set_params(slower).expect("gait change while walking");
+    // An unknown name is refused by the table, naming the values.
+    let mut bad = p.clone();
+    let e = bad
+        .set("gait.generator", &Value::String("ipm".into()))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("pta, ohishi_ipm, kajita_preview, park_gcipm, vanderpol"),
+        "{e}"
+    );
+}

@@ -5,6 +5,7 @@
 //! name in the graph (`name_clash`).
 
 pub mod controller;
+pub mod generator_gate;
 pub mod markers;
 pub mod name_clash;
 pub mod odometry;

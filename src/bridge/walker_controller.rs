@@ -6,6 +6,7 @@
 use std::sync::{Arc, OnceLock};
 
 use super::controller::{Controller, Inputs, Outputs, TickInfo};
+use super::generator_gate::GeneratorGate;
 use super::markers::{MarkerBuilder, SoleForces};
 use super::odometry::{joint_positions, odometry_message, tf_message};
 use super::param_table::{ParamSet, ParamSpec, Validator};
@@ -81,9 +82,10 @@ pub fn params_from_set(set: &ParamSet) -> Result<Params, ConfigError> {
 
 /// Checks a whole candidate set: types and ranges of the descriptor table, the cross-checks,
 /// and — once the robot model is loaded — a planned walk within the URDF's limits.
-pub fn validator(model: Arc<OnceLock<Arc<RobotModel>>>) -> Validator {
+pub fn validator(model: Arc<OnceLock<Arc<RobotModel>>>, gate: GeneratorGate) -> Validator {
     Box::new(move |set: &ParamSet| {
         let p = params_from_set(set).map_err(|e| e.to_string())?;
+        gate.check(&p)?;
         if let Some(m) = model.get() {
             pta_core::check_params(m, &p).map_err(|e| e.to_string())?;
         }
@@ -177,11 +179,19 @@ pub struct WalkerController {
     markers: MarkerBuilder,
     /// Node time (ns) at or after which the next marker array is due.
     next_markers: Option<i64>,
+    /// Where the validator learns whether a generator change may be taken.
+    generator_gate: GeneratorGate,
 }
 
 impl WalkerController {
     /// The controller of `model` with `params`, logging through `log` (a [`RosLogger`] in the
     /// node, a [`CollectLog`] offline); `fqn` is the node's fully qualified name.
+    /// Shares `gate` with the parameter validator: from the next tick on it tells the validator
+    /// the generator in effect and whether the walker stands.
+    pub fn set_generator_gate(&mut self, gate: GeneratorGate) {
+        self.generator_gate = gate;
+    }
+
     pub fn new(
         model: Arc<RobotModel>,
         params: Params,
@@ -210,6 +220,7 @@ impl WalkerController {
             forces: SoleForces::default(),
             markers: MarkerBuilder::default(),
             next_markers: None,
+            generator_gate: GeneratorGate::default(),
         })
     }
 
@@ -582,6 +593,10 @@ impl Controller for WalkerController {
         let t = self.time(tick.now);
         self.take_inputs(tick.now, t, inputs);
         self.walker.tick(t);
+        self.generator_gate.publish(
+            self.walker.requested_params().gait.generator,
+            self.walker.status().phase == PhaseKind::Stand,
+        );
         self.log_events();
         let mut out = self.outputs(tick.now, t);
         self.odometry_and_markers(tick.now, t, &mut out);

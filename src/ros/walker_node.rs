@@ -165,12 +165,13 @@ fn start_and_run(
     check_unknown_overrides(&ros)?;
     let defaults = crate::bridge::params::bundled().map_err(|e| StartError::Args(e.to_string()))?;
     let model_cell: Arc<OnceLock<Arc<RobotModel>>> = Arc::new(OnceLock::new());
+    let gate = crate::bridge::generator_gate::GeneratorGate::default();
     let node = RosNode::new(NodeSetup {
         name: NODE_NAME.into(),
         namespace: "/".into(),
         ros_args: ros,
         params: param_specs(&defaults),
-        validator: Some(validator(model_cell.clone())),
+        validator: Some(validator(model_cell.clone(), gate.clone())),
     })
     .map_err(|e| StartError::Node(e.to_string()))?;
     let params = params_from_set(&node.params())?;
@@ -181,6 +182,7 @@ fn start_and_run(
     let log = node.logger().clone();
     let fqn = node.identity().fully_qualified_name();
     let mut controller = WalkerController::new(model.clone(), params.clone(), log.clone(), &fqn)?;
+    controller.set_generator_gate(gate);
     let urdf = urdf_text(&params);
     if let Err(e) = &urdf {
         log.warn(&format!("robot_description not published: {e}"));

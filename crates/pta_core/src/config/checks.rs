@@ -5,6 +5,7 @@ use super::types::*;
 use super::value::ConfigError;
 use super::MAX_SENSORS;
 use crate::frames::Side;
+use crate::gait::generator::Generator;
 
 impl Params {
     /// Checks between parameters that need no robot model.
@@ -168,6 +169,14 @@ impl Params {
                 first_support: Side::Left,
                 knee_bend_min: 0.3,
                 joint_limit_margin: 0.05,
+                generator: Generator::Pta,
+                pendulum_height: 0.0,
+                pendulum_offset_y: 0.01,
+                zmp_inset_y: 0.025,
+                com_offset_x: 0.0,
+                leg_mass_share: 0.39,
+                preview_horizon: 1.6,
+                vanderpol_mu: 3.0,
             },
             contact: ContactParams {
                 touchdown_force: 4.0,

@@ -4,6 +4,7 @@
 use super::types::Params;
 use super::value::{ConfigError, Descriptor, Setting, Value};
 use crate::frames::Side;
+use crate::gait::generator::Generator;
 
 macro_rules! param_table {
     ($( ($name:literal, [$($path:ident).+], $ty:ty, $range:expr, $ro:expr, $desc:literal) ),* $(,)?) => {
@@ -136,6 +137,22 @@ param_table! {
      "least knee bend a planned step may use [rad] (the leg IK is singular at a straight knee)"),
     ("gait.joint_limit_margin", [gait.joint_limit_margin], f64, r(0.0, 0.5), false,
      "headroom planned steps keep inside every joint's URDF limits [rad], for the servo compensation and the ZMP feedback"),
+    ("gait.generator", [gait.generator], Generator, None, false,
+     "hip pattern generator: pta (the paper's algorithm) or a comparison system of the paper: ohishi_ipm (3-D inverted pendulum), kajita_preview (cart-table preview control), park_gcipm (gravity-compensated inverted pendulum), vanderpol (Van der Pol oscillator); changes only while standing"),
+    ("gait.pendulum_height", [gait.pendulum_height], f64, r(0.0, 5.0), false,
+     "height of the comparison generators' pendulum or cart above the stance sole [m]; 0: the mass model's (ohishi_ipm: the hip height; kajita_preview: the centre of mass's; park_gcipm: the body's)"),
+    ("gait.pendulum_offset_y", [gait.pendulum_offset_y], f64, r(-0.05, 0.1), false,
+     "ohishi_ipm, park_gcipm: lateral distance of the pendulum from the stance foot at single-support start and end; vanderpol: at the oscillation's extreme [m]"),
+    ("gait.zmp_inset_y", [gait.zmp_inset_y], f64, r(0.0, 0.05), false,
+     "kajita_preview: reference ZMP, park_gcipm: pendulum pivot, this far inside the stance sole's centre towards the other foot [m]"),
+    ("gait.com_offset_x", [gait.com_offset_x], f64, r(-0.1, 0.1), false,
+     "the robot's centre of mass ahead of the hip at the rest pose [m], where the comparison generators' models put their mass point (the bundled URDF's centre of mass is 0.020 ahead; 0, the default, keeps 10 cm steps of kajita_preview and park_gcipm within the knees' reach and the ZMP 2 cm ahead of the sole's centre)"),
+    ("gait.leg_mass_share", [gait.leg_mass_share], f64, r(0.0, 0.45), false,
+     "mass of one leg over the robot's mass, in the mass models of kajita_preview, park_gcipm (the bundled URDF: 0.39)"),
+    ("gait.preview_horizon", [gait.preview_horizon], f64, r(0.1, 4.0), false,
+     "kajita_preview: how far ahead the preview controller looks at the reference ZMP [s]"),
+    ("gait.vanderpol_mu", [gait.vanderpol_mu], f64, r(0.01, 10.0), false,
+     "vanderpol: the oscillator's nonlinearity mu / omega (its limit cycle's shape; the period is always two steps)"),
     ("contact.touchdown_force", [contact.touchdown_force], f64, r(0.05, 10000.0), false,
      "swing sole force [N] above which touchdown is detected"),
     ("contact.release_force", [contact.release_force], f64, r(0.0, 10000.0), false,

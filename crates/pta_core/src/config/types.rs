@@ -1,6 +1,7 @@
 //! The walker's settings as nested structs, one per concern.
 
 use crate::frames::Side;
+use crate::gait::generator::Generator;
 
 /// Robot structure: which URDF elements the walker drives.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +81,26 @@ pub struct GaitParams {
     /// Headroom the planner keeps inside every joint's limits [rad], for what run time adds
     /// to the plan (servo compensation, ZMP feedback).
     pub joint_limit_margin: f64,
+    /// The hip pattern generator: PTA or one of the paper's comparison systems.
+    pub generator: Generator,
+    /// Height of the comparison generators' pendulum or cart [m]; 0: the mass model's own
+    /// (see [`Generator`]).
+    pub pendulum_height: f64,
+    /// Lateral distance of the pendulum (IPM generators) or of the oscillator's extreme
+    /// (Van der Pol) from the stance foot at the single-support boundaries [m].
+    pub pendulum_offset_y: f64,
+    /// How far inside the stance sole's centre, towards the other foot, the mass-model
+    /// generators put their reference ZMP (`kajita_preview`) or pivot (`park_gcipm`) [m].
+    pub zmp_inset_y: f64,
+    /// The robot's centre of mass ahead of the hip at the rest pose [m], for the comparison
+    /// generators (their models place the mass point this far ahead of the hip).
+    pub com_offset_x: f64,
+    /// Mass of one leg over the robot's mass, for the comparison generators' mass models.
+    pub leg_mass_share: f64,
+    /// Preview horizon of `kajita_preview` [s].
+    pub preview_horizon: f64,
+    /// Van der Pol nonlinearity mu / omega (dimensionless) of `vanderpol`.
+    pub vanderpol_mu: f64,
 }
 
 /// Touchdown detection and terrain adaptation from the sole forces.

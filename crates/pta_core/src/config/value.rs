@@ -2,6 +2,7 @@
 //! writes it.
 
 use crate::frames::Side;
+use crate::gait::generator::Generator;
 use std::fmt;
 
 /// A setting's value, as it comes from outside.
@@ -189,6 +190,24 @@ impl Setting for Side {
                 key,
                 format!("{s:?} is neither \"left\" nor \"right\""),
             )),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
+        }
+    }
+}
+
+impl Setting for Generator {
+    const KIND: ValueKind = ValueKind::String;
+    fn to_value(&self) -> Value {
+        Value::String(self.name().to_string())
+    }
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
+        match v {
+            Value::String(s) => Generator::from_name(s).ok_or_else(|| {
+                ConfigError::new(
+                    key,
+                    format!("{s:?} is not one of {}", Generator::NAMES.join(", ")),
+                )
+            }),
             _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }

@@ -18,6 +18,7 @@
 //!   intermediate point x_h1, the lateral shift and the sway are the free choices
 //!   ([`StepDesign`]) the ZMP optimiser makes.
 
+use super::generator::{self, StepFrame};
 use super::hermite::Cubic;
 use super::pta::{self, Approach, HipX, HipY, HipZ, SingleSupportSpec, Swing};
 use super::trajectory::{load_on, Axis, Phase, PhaseKind, Traj3, LOAD_EVEN};
@@ -230,6 +231,30 @@ pub fn plan_step(
     let stance_pos = start.feet[stance.index()].end().p;
     let mut feet = [Traj3::hold(stance_pos); 2];
     feet[stance.other().index()] = ss_swing;
+    let mut ds = ds;
+    let mut ss_hip = ss_hip;
+    // The comparison generators plan their mass point, `com_offset_x` ahead of the hip.
+    let mut shifted = *start;
+    shifted.hip.p.coords.x += gait.com_offset_x;
+    let frame = StepFrame {
+        gait,
+        start: &shifted,
+        ds_duration,
+        ts: spec.ts,
+        stance: stance_pos,
+        landing: spec.swing.end,
+        swing: &ss_swing,
+        separation,
+        length: cmd.length,
+        lateral: cmd.lateral,
+    };
+    if let Some(p) = generator::hip_pattern(gait.generator, &frame) {
+        // Only the hip's horizontal pattern differs between generators.
+        ds.hip.axes[0] = generator::shifted(&p.ds[0], -gait.com_offset_x);
+        ds.hip.axes[1] = p.ds[1];
+        ss_hip.axes[0] = generator::shifted(&p.ss[0], -gait.com_offset_x);
+        ss_hip.axes[1] = p.ss[1];
+    }
     let ss = Phase {
         kind: PhaseKind::Single,
         support: Support::Single(stance),

@@ -169,7 +169,26 @@ impl Walker {
             ));
         }
         check_params(&self.model, &new)?;
+        self.generator_change_allowed(&new)?;
         self.set_params_checked(new);
+        Ok(())
+    }
+
+    /// A change of `gait.generator` is taken only while standing (with no walk requested): the
+    /// step being walked was planned by one generator, and the next would start from a state
+    /// another one's pattern does not continue.
+    pub fn generator_change_allowed(&self, new: &Params) -> Result<(), ConfigError> {
+        let current = self.requested_params().gait.generator;
+        if new.gait.generator != current && !matches!(self.mode, Mode::Standing(_)) {
+            return Err(ConfigError::new(
+                "gait.generator",
+                format!(
+                    "changes only while standing (the walker is in its {} phase); stop, then set {}",
+                    self.status().phase.name(),
+                    new.gait.generator.name()
+                ),
+            ));
+        }
         Ok(())
     }
 

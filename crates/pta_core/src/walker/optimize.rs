@@ -12,6 +12,7 @@
 
 use crate::config::GaitParams;
 use crate::frames::Motion;
+use crate::gait::generator::Generator;
 use crate::gait::planner::{plan_step, DesignBounds, StepCommand, StepDesign, StepStart};
 use crate::gait::trajectory::Phase;
 use crate::robot::{BodyError, Kinematics, RobotModel};
@@ -155,7 +156,13 @@ impl DesignSearch {
                     let e = self.evaluate(model, kin, &self.design.clone());
                     used += 1;
                     self.best = Some(e);
-                    self.enter(0, Axis2::X);
+                    if self.gait.generator == Generator::Pta {
+                        self.enter(0, Axis2::X);
+                    } else {
+                        // The free choices are PTA's; the other generators' hip patterns do
+                        // not depend on them, and one evaluation checks the step.
+                        self.stage = Stage::Done;
+                    }
                 }
                 Stage::Search { round, axis } => {
                     let active =
