@@ -47,7 +47,7 @@ pta_walker:
       knee_bend_min: 0.3            # rad: planned steps keep the knees at least this bent
       joint_limit_margin: 0.05      # rad of headroom inside the URDF limits (servo compensation, feedback)
       generator: pta                # hip pattern: pta, ohishi_ipm, kajita_preview, park_gcipm, vanderpol (README "Comparison systems")
-      pendulum_height: 0.0          # m, comparison generators' pendulum/cart height (0: their mass model's)
+      pendulum_height: 0.0          # m, comparison generators' pendulum/cart height (0: each one's default, see the README table)
       pendulum_offset_y: 0.01       # m, IPMs: pendulum beside the stance foot at the support exchange; vanderpol: at the extreme
       zmp_inset_y: 0.025            # m, kajita_preview's reference ZMP / park_gcipm's pivot inside the stance sole's centre
       com_offset_x: 0.0             # m, comparison generators' mass point ahead of the hip (bundled URDF's CoM: 0.0203; 0 keeps 10 cm steps in the knees' reach)

@@ -140,7 +140,7 @@ param_table! {
     ("gait.generator", [gait.generator], Generator, None, false,
      "hip pattern generator: pta (the paper's algorithm) or a comparison system of the paper: ohishi_ipm (3-D inverted pendulum), kajita_preview (cart-table preview control), park_gcipm (gravity-compensated inverted pendulum), vanderpol (Van der Pol oscillator); changes only while standing"),
     ("gait.pendulum_height", [gait.pendulum_height], f64, r(0.0, 5.0), false,
-     "height of the comparison generators' pendulum or cart above the stance sole [m]; 0: the mass model's (ohishi_ipm: the hip height; kajita_preview: the centre of mass's; park_gcipm: the body's)"),
+     "height of the comparison generators' pendulum or cart above the stance sole [m]; 0: each generator's default (ohishi_ipm: the hip height; kajita_preview: the mass model's centre of mass height; park_gcipm: 1.5 x the hip height, the flat-ground sweep's choice)"),
     ("gait.pendulum_offset_y", [gait.pendulum_offset_y], f64, r(-0.05, 0.1), false,
      "ohishi_ipm, park_gcipm: lateral distance of the pendulum from the stance foot at single-support start and end; vanderpol: at the oscillation's extreme [m]"),
     ("gait.zmp_inset_y", [gait.zmp_inset_y], f64, r(0.0, 0.05), false,

@@ -17,8 +17,9 @@
 //! q is piecewise cubic (the swing foot's x and y, Eq. 20), so its closed form is
 //! [`PendulumBvp`]'s. Open choices as `ohishi_ipm`'s: the same hip boundary positions, the
 //! Hermite double support; the pivot p `zmp_inset_y` inside the stance sole's centre (with the
-//! legs' mass the hip otherwise goes beyond the stance foot's reach); z_b: `pendulum_height`, by default the mass model's body height
-//! (1 - 1.5 mu) / (1 - mu) of the hip's.
+//! legs' mass the hip otherwise goes beyond the stance foot's reach); z_b: `pendulum_height`,
+//! by default 1.5 times the hip height ([`DEFAULT_HEIGHT_RATIO`], a virtual pendulum: the
+//! sweep's choice; the mass model's own body height makes the robot fall).
 
 use super::generator::{hermite_ds, pendulum_height, sampled_axis, HipPattern, StepFrame, G};
 use super::hermite::Cubic;
@@ -42,10 +43,15 @@ pub fn hip_of_body(mu: f64, c: f64, p: f64) -> f64 {
     ((1.0 - mu) * c - 0.5 * mu * p) / (1.0 - 1.5 * mu)
 }
 
+/// The default pendulum height over the hip height: the flat-ground sweep's choice (README
+/// "Comparison systems"). The mass model's body height, (1 - 1.5 mu) / (1 - mu) of the hip's
+/// (0.136 m on the bundled robot), with the swing leg's term gives W = 1 / 0.097 s: the hip
+/// moves so abruptly at the support exchanges that the robot falls in its first steps.
+pub const DEFAULT_HEIGHT_RATIO: f64 = 1.5;
+
 /// w = sqrt(g / z_b).
 pub fn omega(frame: &StepFrame) -> f64 {
-    let mu = frame.gait.leg_mass_share;
-    let model = frame.gait.hip_height * (1.0 - 1.5 * mu) / (1.0 - mu);
+    let model = DEFAULT_HEIGHT_RATIO * frame.gait.hip_height;
     (G / pendulum_height(frame.gait, model)).sqrt()
 }
 
@@ -168,6 +174,7 @@ mod tests {
         let mut f = fixture(Generator::ParkGcipm, PhaseKind::Double);
         f.gait.leg_mass_share = 0.0;
         f.gait.zmp_inset_y = 0.0;
+        f.gait.pendulum_height = f.gait.hip_height;
         let park = pattern(&f.frame());
         f.gait.generator = Generator::OhishiIpm;
         let ohishi = super::super::ohishi_ipm::pattern(&f.frame());
