@@ -11,6 +11,9 @@ Definitions (also written into the report under "definitions"):
   contact instant (positive = descending): the paper's m7 velocity (Table 2).
 - touchdown_peak_force_ratio: the sole's largest normal force within impact_window_s after the
   contact instant, divided by the robot's static weight (total mass x 9.81).
+- touchdown_events[].impact_force_n: the impact force F_R of the comparison tables: the sole's
+  largest normal force within impact_transient_s (a few contact time constants) after the
+  contact instant, before the node's weight transfer loads the foot.
 - touchdown_events[].apex_z_m: the highest the sole frame got between the foot unloading and
   this touchdown (swing clearance as achieved; the plan's apex is swing_height above the ground).
 - Single support (for the *_single_support fractions): exactly one foot loaded.
@@ -87,6 +90,7 @@ class Recorder:
         # touchdown state
         cs = sim.cfg["contact_state"]
         self.min_air, self.window = cs["min_air_s"], cs["impact_window_s"]
+        self.transient = cs["impact_transient_s"]
         self.min_clearance = cs["min_clearance_m"]
         self.events: list[dict] = []
         self._prev_loaded = dict(sim.loaded)
@@ -158,11 +162,13 @@ class Recorder:
                     v = (p - self._prev_p[s]) / self.dt
                 else:
                     v = np.zeros(3)
-                self._run[s] = {"t": t0, "v": v, "peak": 0.0}
+                self._run[s] = {"t": t0, "v": v, "peak": 0.0, "impact": 0.0}
             if not c.touching:
                 self._run[s] = None
             if self._run[s] is not None and t0 <= self._run[s]["t"] + self.window + 1e-9:
                 self._run[s]["peak"] = max(self._run[s]["peak"], c.normal_force)
+                if t0 <= self._run[s]["t"] + self.transient + 1e-9:
+                    self._run[s]["impact"] = max(self._run[s]["impact"], c.normal_force)
             ld = sim.loaded[s]
             if not ld and self._apex[s] is not None:
                 self._apex[s] = max(self._apex[s], float(p[2]))
@@ -171,10 +177,11 @@ class Recorder:
                 rose = (self._apex[s] is None
                         or self._apex[s] - float(p[2]) >= self.min_clearance - 1e-12)
                 if off is not None and t0 - off >= self.min_air - 1e-9 and rose and not sim.fell:
-                    run = self._run[s] or {"t": t0, "v": np.zeros(3), "peak": c.normal_force}
+                    run = self._run[s] or {"t": t0, "v": np.zeros(3), "peak": c.normal_force,
+                                           "impact": c.normal_force}
                     ev = {"foot": s, "t_contact": run["t"], "t_loaded": t0,
                           "vz": float(run["v"][2]), "speed": float(np.linalg.norm(run["v"])),
-                          "peak_n": run["peak"], "run": run,
+                          "peak_n": run["peak"], "impact_n": run["impact"], "run": run,
                           "sole_xy": [float(p[0]), float(p[1])], "sole_z": float(p[2]),
                           "apex_z": self._apex[s], "t_unloaded": off}
                     self.events.append(ev)
@@ -210,6 +217,7 @@ class Recorder:
             if self._run[ev["foot"]] is run and t0 <= ev["t_contact"] + self.window + 1e-9:
                 still.append(ev)
             ev["peak_n"] = run["peak"]
+            ev["impact_n"] = run["impact"]
         self._open = still
 
     def _reject(self, pend, why):
@@ -373,6 +381,7 @@ def build_report(sim, extra: dict) -> dict:
         "touchdown_events": [{"foot": e["foot"], "t_contact_s": _f(e["t_contact"]),
                               "t_loaded_s": _f(e["t_loaded"]), "vz_mps": _f(e["vz"]),
                               "speed_mps": _f(e["speed"]), "peak_force_n": _f(e["peak_n"]),
+                              "impact_force_n": _f(e["impact_n"]),
                               "sole_xy_m": e["sole_xy"], "sole_z_m": _f(e["sole_z"]),
                               "t_unloaded_s": _f(e["t_unloaded"]),
                               "apex_z_m": _f(e["apex_z"]) if e["apex_z"] is not None else None}

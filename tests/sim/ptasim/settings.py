@@ -86,6 +86,11 @@ CONTACT_STATE = {
     "min_clearance_m": 0.003,
     # Peak normal force after a touchdown is taken over this window after the first contact.
     "impact_window_s": 0.10,
+    # The impact force F_R (comparison tables, issue 11) is the largest normal force within this
+    # shorter window after the first contact: 4 contact time constants (solref 5 ms), over
+    # which the contact's own transient has died out, while the weight transfer the node begins
+    # at touchdown has hardly started (the 0.10 s peak above includes it).
+    "impact_transient_s": 0.02,
 }
 
 # Fall detection. Either criterion declares a fall at the first physics step where it holds.
