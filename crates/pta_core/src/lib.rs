@@ -37,7 +37,7 @@ pub use config::{
 pub use frames::{
     Base, Motion, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY,
 };
-pub use gait::generator::Generator;
+pub use gait::generator::{working_state_bytes, Generator};
 pub use gait::hermite::{Cubic, Sample};
 pub use gait::planner::{self, StepCommand, StepStart};
 pub use gait::trajectory::{CartesianTargets, Phase, PhaseKind, Traj3};

@@ -149,6 +149,28 @@ pub fn hip_pattern(generator: Generator, frame: &StepFrame) -> Option<HipPattern
     }
 }
 
+/// The working state `generator`'s planning of one step holds in this implementation [bytes]
+/// (`size_of` of what it computes the hip pattern from; the README's compute table): PTA its
+/// boundary conditions (Eq. 16, 22-23), the pendulums their two solved boundary value problems
+/// (Park's with its forcing), the preview controller its gains and reference ZMP and the
+/// cart's state, the oscillator its state and its limit cycle's period, amplitude and phase.
+/// The stored result, the hip's Hermite pieces, is the same type for every generator.
+pub fn working_state_bytes(generator: Generator) -> usize {
+    use std::mem::size_of;
+    let bvp = size_of::<super::pendulum::PendulumBvp>();
+    match generator {
+        Generator::Pta => size_of::<super::pta::HipX>() + size_of::<super::pta::HipY>(),
+        Generator::OhishiIpm => 2 * bvp,
+        Generator::ParkGcipm => 2 * (bvp + size_of::<Axis>()),
+        Generator::KajitaPreview => {
+            size_of::<super::kajita_preview::Preview>()
+                + size_of::<super::kajita_preview::ZmpReference>()
+                + size_of::<nalgebra::Vector3<f64>>()
+        }
+        Generator::VanDerPol => size_of::<(f64, f64)>() + size_of::<(f64, f64, f64)>(),
+    }
+}
+
 /// Knot `i` of `n` over `duration`, crowded towards both ends (Chebyshev-Lobatto spacing).
 pub fn knot(i: usize, n: usize, duration: f64) -> f64 {
     0.5 * duration * (1.0 - (std::f64::consts::PI * i as f64 / n as f64).cos())

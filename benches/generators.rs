@@ -1,0 +1,173 @@
+//! The compute table (the paper's Table 4, README "Comparison systems"): per hip pattern
+//! generator (`gait.generator`), one criterion run over all five:
+//!
+//! * `plan_step/GEN`: planning one steady-state step (double + single support: footsteps, swing,
+//!   hip height and the generator's hip pattern), what the node does once per step;
+//! * `node_step/GEN`: the step as the node makes it, the design search (`optimise`: PTA's
+//!   search over x_h1 and the lateral shift and sway, ~90 plans checked on the model ZMP; for
+//!   the other generators one plan checked, as they have no free parameters) and the plan;
+//! * `plan_and_sample/GEN`: that plan and the step's hip and feet sampled at 1 kHz, the whole
+//!   step's trajectory as the paper's microcontroller computed it.
+//!
+//! Before the measurements it prints each generator's state: its working state while planning
+//! (`pta_core::working_state_bytes`) and the hip pattern it stores for the step (Hermite pieces
+//! of the hip's x and y over both phases, `size_of::<Cubic>()` each).
+//!
+//! `cargo bench --bench generators`
+
+mod common;
+
+use common::setup;
+use criterion::{criterion_group, criterion_main, Criterion};
+use pta_core::{planner, Cubic, Generator, Motion, PhaseKind, Side, StepCommand, StepStart};
+use pta_core::{Params, Phase, Point3, Traj3, Vector};
+use std::hint::black_box;
+
+/// A steady-state step's start (after a first step, left foot ahead).
+fn start(p: &Params) -> StepStart {
+    StepStart {
+        hip: Motion {
+            p: Point3::new(0.0, -0.075, p.gait.hip_height),
+            v: Vector::new(0.015, 0.0, 0.0),
+            a: Default::default(),
+        },
+        feet: [
+            Traj3::hold(Point3::new(0.1, 0.056, 0.0)),
+            Traj3::hold(Point3::new(0.0, -0.056, 0.0)),
+        ],
+        kind: PhaseKind::Double,
+        stance: Side::Left,
+        step: 2,
+        landing_bias: 0.0,
+    }
+}
+
+fn hip_pieces(phases: &[&Phase]) -> usize {
+    phases
+        .iter()
+        .map(|ph| ph.hip.axes[0].pieces().count() + ph.hip.axes[1].pieces().count())
+        .sum()
+}
+
+fn benches(c: &mut Criterion) {
+    let (model, base) = setup();
+    // PTA's design: the optimiser's for the bundled gait (the others do not use it).
+    let design = {
+        let mut p = base.clone();
+        p.gait.generator = Generator::Pta;
+        pta_core::optimise(
+            &model,
+            &p.gait,
+            start(&p),
+            cmd(&p),
+            model.foot_separation(),
+            &mut pta_core::Kinematics::for_dynamics(&model),
+        )
+        .design
+    };
+    for g in Generator::ALL {
+        let mut p = base.clone();
+        p.gait.generator = g;
+        let (ds, ss) = planner::plan_step(
+            &p.gait,
+            &start(&p),
+            cmd(&p),
+            model.foot_separation(),
+            &design,
+        );
+        let n = hip_pieces(&[&ds, &ss]);
+        println!(
+            "state {}: working {} B, hip pattern {} pieces = {} B",
+            g.name(),
+            pta_core::working_state_bytes(g),
+            n,
+            n * std::mem::size_of::<Cubic>()
+        );
+    }
+    let mut group = c.benchmark_group("plan_step");
+    for g in Generator::ALL {
+        let mut p = base.clone();
+        p.gait.generator = g;
+        let s = start(&p);
+        group.bench_function(g.name(), |b| {
+            b.iter(|| {
+                black_box(planner::plan_step(
+                    &p.gait,
+                    black_box(&s),
+                    cmd(&p),
+                    model.foot_separation(),
+                    &design,
+                ))
+            })
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("node_step");
+    for g in Generator::ALL {
+        let mut p = base.clone();
+        p.gait.generator = g;
+        let s = start(&p);
+        let mut kin = pta_core::Kinematics::for_dynamics(&model);
+        group.bench_function(g.name(), |b| {
+            b.iter(|| {
+                let report = pta_core::optimise(
+                    &model,
+                    &p.gait,
+                    black_box(s),
+                    cmd(&p),
+                    model.foot_separation(),
+                    &mut kin,
+                );
+                black_box(planner::plan_step(
+                    &p.gait,
+                    &s,
+                    cmd(&p),
+                    model.foot_separation(),
+                    &report.design,
+                ))
+            })
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("plan_and_sample");
+    for g in Generator::ALL {
+        let mut p = base.clone();
+        p.gait.generator = g;
+        let s = start(&p);
+        group.bench_function(g.name(), |b| {
+            b.iter(|| {
+                let (ds, ss) = planner::plan_step(
+                    &p.gait,
+                    black_box(&s),
+                    cmd(&p),
+                    model.foot_separation(),
+                    &design,
+                );
+                let mut acc = 0.0;
+                for phase in [&ds, &ss] {
+                    let n = (phase.duration * 1000.0).round() as usize;
+                    for i in 0..n {
+                        let m = phase.eval(i as f64 * 0.001);
+                        acc += m.hip.p.x() + m.feet[0].p.z() + m.feet[1].p.z();
+                    }
+                }
+                black_box(acc)
+            })
+        });
+    }
+    group.finish();
+}
+
+fn cmd(p: &Params) -> StepCommand {
+    StepCommand {
+        length: p.gait.step_length,
+        lateral: 0.0,
+    }
+}
+
+criterion_group! {
+    name = generators;
+    config = Criterion::default().sample_size(30).measurement_time(std::time::Duration::from_secs(3));
+    targets = benches
+}
+criterion_main!(generators);
