@@ -19,6 +19,7 @@ mod common;
 
 use common::setup;
 use criterion::{criterion_group, criterion_main, Criterion};
+use pta_core::planner::StepDesign;
 use pta_core::{planner, Cubic, Generator, Motion, PhaseKind, Side, StepCommand, StepStart};
 use pta_core::{Params, Phase, Point3, Traj3, Vector};
 use std::hint::black_box;
@@ -84,76 +85,45 @@ fn benches(c: &mut Criterion) {
             n * std::mem::size_of::<Cubic>()
         );
     }
-    let mut group = c.benchmark_group("plan_step");
+    let sep = model.foot_separation();
+    let plan = |p: &Params, s: &StepStart, design: &StepDesign| {
+        planner::plan_step(&p.gait, s, cmd(p), sep, design)
+    };
+    bench_each(c, "plan_step", &base, |p, s| {
+        black_box(plan(p, black_box(s), &design))
+    });
+    let mut kin = pta_core::Kinematics::for_dynamics(&model);
+    bench_each(c, "node_step", &base, |p, s| {
+        let report = pta_core::optimise(&model, &p.gait, *black_box(s), cmd(p), sep, &mut kin);
+        black_box(plan(p, s, &report.design))
+    });
+    bench_each(c, "plan_and_sample", &base, |p, s| {
+        let (ds, ss) = plan(p, black_box(s), &design);
+        let mut acc = 0.0;
+        for phase in [&ds, &ss] {
+            let n = (phase.duration * 1000.0).round() as usize;
+            for i in 0..n {
+                let m = phase.eval(i as f64 * 0.001);
+                acc += m.hip.p.x() + m.feet[0].p.z() + m.feet[1].p.z();
+            }
+        }
+        black_box(acc)
+    });
+}
+
+/// Group `name`: `f` for each generator, with its parameters and the steady step's start.
+fn bench_each<R>(
+    c: &mut Criterion,
+    name: &str,
+    base: &Params,
+    mut f: impl FnMut(&Params, &StepStart) -> R,
+) {
+    let mut group = c.benchmark_group(name);
     for g in Generator::ALL {
         let mut p = base.clone();
         p.gait.generator = g;
         let s = start(&p);
-        group.bench_function(g.name(), |b| {
-            b.iter(|| {
-                black_box(planner::plan_step(
-                    &p.gait,
-                    black_box(&s),
-                    cmd(&p),
-                    model.foot_separation(),
-                    &design,
-                ))
-            })
-        });
-    }
-    group.finish();
-    let mut group = c.benchmark_group("node_step");
-    for g in Generator::ALL {
-        let mut p = base.clone();
-        p.gait.generator = g;
-        let s = start(&p);
-        let mut kin = pta_core::Kinematics::for_dynamics(&model);
-        group.bench_function(g.name(), |b| {
-            b.iter(|| {
-                let report = pta_core::optimise(
-                    &model,
-                    &p.gait,
-                    black_box(s),
-                    cmd(&p),
-                    model.foot_separation(),
-                    &mut kin,
-                );
-                black_box(planner::plan_step(
-                    &p.gait,
-                    &s,
-                    cmd(&p),
-                    model.foot_separation(),
-                    &report.design,
-                ))
-            })
-        });
-    }
-    group.finish();
-    let mut group = c.benchmark_group("plan_and_sample");
-    for g in Generator::ALL {
-        let mut p = base.clone();
-        p.gait.generator = g;
-        let s = start(&p);
-        group.bench_function(g.name(), |b| {
-            b.iter(|| {
-                let (ds, ss) = planner::plan_step(
-                    &p.gait,
-                    black_box(&s),
-                    cmd(&p),
-                    model.foot_separation(),
-                    &design,
-                );
-                let mut acc = 0.0;
-                for phase in [&ds, &ss] {
-                    let n = (phase.duration * 1000.0).round() as usize;
-                    for i in 0..n {
-                        let m = phase.eval(i as f64 * 0.001);
-                        acc += m.hip.p.x() + m.feet[0].p.z() + m.feet[1].p.z();
-                    }
-                }
-                black_box(acc)
-            })
-        });
+        group.bench_function(g.name(), |b| b.iter(|| f(&p, &s)));
     }
     group.finish();
 }

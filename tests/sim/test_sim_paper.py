@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+import compare_generators
 import results_table
 from ptasim import plan
 
@@ -144,15 +145,35 @@ def test_fast_flat_gait_ts_1s_without_a_fall():
 @pytest.mark.timeout(1200)
 def test_readme_results_table_is_what_the_reports_say():
     reps = [report(n) for n in TABLE_ORDER]
-    want = results_table.table(reps)
-    got = results_table.readme_section((ROOT / "README.md").read_text())
-    assert got is not None, "README.md has no SIM_RESULTS section"
-    # Equal, but for a rounding flip in the last printed digit (another CPU's floating point
-    # can move a figure by a hair; anything more is a real difference).
-    assert results_table.same_table(got, want), (
+    assert_readme_table(
+        results_table.readme_section, results_table.table(reps),
         "README results table differs from the reports; regenerate it with "
         "tests/sim/results_table.py target/test-reports/sim/{flat,fast-flat,paper-exp1,"
-        f"paper-exp2}}.json\n--- README\n{got}\n--- reports\n{want}")
+        "paper-exp2}.json")
+
+
+def assert_readme_table(section, want: str, hint: str):
+    """The README's table found by `section` is `want`: equal, but for a rounding flip in the
+    last printed digit (another CPU's floating point can move a figure by a hair; anything
+    more is a real difference)."""
+    got = section((ROOT / "README.md").read_text())
+    assert got is not None, f"README.md has no such section: {want.splitlines()[0]}"
+    assert results_table.same_table(got, want), f"{hint}\n--- README\n{got}\n--- want\n{want}"
+
+
+@pytest.mark.timeout(1200)
+def test_readme_comparison_table_pta_rows_are_what_this_build_does():
+    """The generator comparison's reference rows (PTA on flat, paper-exp1, paper-exp2, the
+    divisor of every ratio) from this build's reports; the other rows from the committed ones
+    (test_sim_compare.py)."""
+    reports = compare_generators.load_dir(ROOT / "docs" / "comparison" / "reports")
+    for s in compare_generators.SCENARIOS:
+        reports[(s, "pta")] = report(s)
+    assert_readme_table(
+        compare_generators.readme_section, compare_generators.table(reports),
+        "README comparison table: the PTA rows differ from this build's; re-run "
+        "tests/sim/compare_generators.py run --out docs/comparison/reports (README "
+        "'Comparison systems')")
 
 
 def test_results_table_comparison_allows_only_a_last_digit_rounding_flip():

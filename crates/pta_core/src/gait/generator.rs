@@ -137,6 +137,16 @@ pub struct HipPattern {
     pub ss: [Axis; 2],
 }
 
+impl HipPattern {
+    /// The single support `ss`, joined from the step's start by [`hermite_ds`].
+    pub fn after_hermite_ds(frame: &StepFrame, ss: [Axis; 2]) -> HipPattern {
+        HipPattern {
+            ds: hermite_ds(frame, &ss),
+            ss,
+        }
+    }
+}
+
 /// The hip's x and y for one step by `generator`, or None for PTA (whose pattern the planner
 /// has made already).
 pub fn hip_pattern(generator: Generator, frame: &StepFrame) -> Option<HipPattern> {

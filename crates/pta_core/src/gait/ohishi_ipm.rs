@@ -15,7 +15,7 @@
 //! * The double support (which a pendulum has not) is the Hermite segment from the end of one
 //!   single support to the start of the next, as PTA's.
 
-use super::generator::{hermite_ds, pendulum_height, sampled_axis, HipPattern, StepFrame, G};
+use super::generator::{pendulum_height, sampled_axis, HipPattern, StepFrame, G};
 use super::hermite::Cubic;
 use super::pendulum::PendulumBvp;
 use super::trajectory::Axis;
@@ -41,11 +41,7 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
         let bvp = PendulumBvp::solve(w, &pivot, b[i].0, b[i].1);
         sampled_axis(frame.ts, |t| bvp.eval(t))
     };
-    let ss = [axis(0), axis(1)];
-    HipPattern {
-        ds: hermite_ds(frame, &ss),
-        ss,
-    }
+    HipPattern::after_hermite_ds(frame, [axis(0), axis(1)])
 }
 
 #[cfg(test)]

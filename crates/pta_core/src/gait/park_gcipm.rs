@@ -21,7 +21,7 @@
 //! by default 1.5 times the hip height ([`DEFAULT_HEIGHT_RATIO`], a virtual pendulum: the
 //! sweep's choice; the mass model's own body height makes the robot fall).
 
-use super::generator::{hermite_ds, pendulum_height, sampled_axis, HipPattern, StepFrame, G};
+use super::generator::{pendulum_height, sampled_axis, HipPattern, StepFrame, G};
 use super::hermite::Cubic;
 use super::ohishi_ipm::boundaries;
 use super::pendulum::PendulumBvp;
@@ -96,11 +96,7 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
             (hip_of_body(mu, c, p), r * v)
         })
     };
-    let ss = [axis(0), axis(1)];
-    HipPattern {
-        ds: hermite_ds(frame, &ss),
-        ss,
-    }
+    HipPattern::after_hermite_ds(frame, [axis(0), axis(1)])
 }
 
 #[cfg(test)]

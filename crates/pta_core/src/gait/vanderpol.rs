@@ -84,6 +84,16 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
     let a = ((0.5 * frame.separation - g.pendulum_offset_y) / amplitude).max(0.0);
     let (ds, ts) = (frame.ds_duration, frame.ts);
     let h0 = &frame.start.hip;
+    // The oscillator run from `st` over `duration`: its end state and the hip's y.
+    let run = |mut st: (f64, f64), duration: f64| {
+        let mut last = 0.0;
+        let y = sampled_axis(duration, |t| {
+            st = advance(eps, st, (t - last) * w);
+            last = t;
+            (y_mid + a * st.0, a * w * st.1)
+        });
+        (st, y)
+    };
     // The oscillator's state at the single support's start.
     let (ss_start, ds_y) = match frame.start.kind {
         PhaseKind::Start => {
@@ -105,23 +115,10 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
             } else {
                 (0.0, 0.0)
             };
-            let mut st = st0;
-            let mut last = 0.0;
-            let y = sampled_axis(ds, |t| {
-                st = advance(eps, st, (t - last) * w);
-                last = t;
-                (y_mid + a * st.0, a * w * st.1)
-            });
-            (st, y)
+            run(st0, ds)
         }
     };
-    let mut st = ss_start;
-    let mut last = 0.0;
-    let ss_y = sampled_axis(ts, |t| {
-        st = advance(eps, st, (t - last) * w);
-        last = t;
-        (y_mid + a * st.0, a * w * st.1)
-    });
+    let (_, ss_y) = run(ss_start, ts);
     let v = g.hip_travel_ratio * frame.length / ts;
     let x0 = frame.stance.x() - 0.5 * v * ts;
     let ss_x = Axis::new(Cubic::hermite(x0, v, x0 + v * ts, v, ts));
