@@ -29,6 +29,7 @@ mod walker;
 mod wrench;
 mod zmp;
 
+pub use config::Generator;
 pub use config::{
     descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor,
     FeedbackParams, GaitParams, MarkerParams, OdometryParams, Params, RobotParams, SensorParams,
@@ -37,7 +38,7 @@ pub use config::{
 pub use frames::{
     Base, Motion, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY,
 };
-pub use gait::generator::{working_state_bytes, Generator};
+pub use gait::dispatch::working_state_bytes;
 pub use gait::hermite::{Cubic, Sample};
 pub use gait::planner::{self, StepCommand, StepStart};
 pub use gait::trajectory::{CartesianTargets, Phase, PhaseKind, Traj3};

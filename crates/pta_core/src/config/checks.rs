@@ -1,11 +1,11 @@
 //! The checks between settings that need no robot model, the values before any file is read,
 //! and what follows from the settings (periods).
 
+use super::types::Generator;
 use super::types::*;
 use super::value::ConfigError;
 use super::MAX_SENSORS;
 use crate::frames::Side;
-use crate::gait::generator::Generator;
 
 impl Params {
     /// Checks between parameters that need no robot model.

@@ -14,8 +14,8 @@ mod value;
 
 pub use table::{descriptor, DESCRIPTORS};
 pub use types::{
-    CommandParams, ContactParams, ControlParams, FeedbackParams, GaitParams, MarkerParams,
-    OdometryParams, Params, RobotParams, SensorParams, ServoParams,
+    CommandParams, ContactParams, ControlParams, FeedbackParams, GaitParams, Generator,
+    MarkerParams, OdometryParams, Params, RobotParams, SensorParams, ServoParams,
 };
 pub use value::{ConfigError, Descriptor, Value, ValueKind};
 

@@ -1,10 +1,10 @@
 //! The table of every setting: key, type, range, whether it may change while the walker runs,
 //! and description; reading and setting a value by key, each checked against its type and range.
 
+use super::types::Generator;
 use super::types::Params;
 use super::value::{ConfigError, Descriptor, Setting, Value};
 use crate::frames::Side;
-use crate::gait::generator::Generator;
 
 macro_rules! param_table {
     ($( ($name:literal, [$($path:ident).+], $ty:ty, $range:expr, $ro:expr, $desc:literal) ),* $(,)?) => {

@@ -1,7 +1,6 @@
 //! The walker's settings as nested structs, one per concern.
 
 use crate::frames::Side;
-use crate::gait::generator::Generator;
 
 /// Robot structure: which URDF elements the walker drives.
 #[derive(Clone, Debug, PartialEq)]
@@ -194,4 +193,48 @@ pub struct Params {
     pub command: CommandParams,
     pub odometry: OdometryParams,
     pub markers: MarkerParams,
+}
+
+/// Which hip pattern generator plans the walk.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Generator {
+    /// The Polynomial Trajectory Algorithm (paper section 4).
+    #[default]
+    Pta,
+    /// Ohishi et al. 1997: 3-D inverted pendulum mode.
+    OhishiIpm,
+    /// Kajita et al. 2003: preview control of the ZMP.
+    KajitaPreview,
+    /// Park & Kim: gravity-compensated inverted pendulum mode.
+    ParkGcipm,
+    /// Katoh & Mori: Van der Pol oscillator.
+    VanDerPol,
+}
+
+impl Generator {
+    pub const ALL: [Generator; 5] = [
+        Generator::Pta,
+        Generator::OhishiIpm,
+        Generator::KajitaPreview,
+        Generator::ParkGcipm,
+        Generator::VanDerPol,
+    ];
+    pub const NAMES: [&'static str; 5] = [
+        "pta",
+        "ohishi_ipm",
+        "kajita_preview",
+        "park_gcipm",
+        "vanderpol",
+    ];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    pub fn from_name(s: &str) -> Option<Generator> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
+    }
 }

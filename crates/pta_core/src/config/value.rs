@@ -1,8 +1,8 @@
 //! A setting's value from outside, its type, and how each Rust type of a setting reads and
 //! writes it.
 
+use super::types::Generator;
 use crate::frames::Side;
-use crate::gait::generator::Generator;
 use std::fmt;
 
 /// A setting's value, as it comes from outside.

@@ -20,8 +20,8 @@
 //! through its exact position and velocity at knots that crowd towards the phase's ends (where
 //! a pendulum moves fastest). The tests bound the interpolation error.
 
+use super::footstep::StepStart;
 use super::hermite::Cubic;
-use super::planner::StepStart;
 use super::trajectory::{Axis, PhaseKind, Traj3};
 use crate::config::GaitParams;
 use crate::frames::{Odom, Point3};
@@ -32,50 +32,6 @@ pub const G: f64 = 9.81;
 /// Pieces per axis of a generated hip trajectory over one phase (a late descent appends one
 /// more to x, within [`super::trajectory::MAX_PIECES`]).
 pub const KNOTS: usize = 8;
-
-/// Which hip pattern generator plans the walk.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Generator {
-    /// The Polynomial Trajectory Algorithm (paper section 4).
-    #[default]
-    Pta,
-    /// Ohishi et al. 1997: 3-D inverted pendulum mode.
-    OhishiIpm,
-    /// Kajita et al. 2003: preview control of the ZMP.
-    KajitaPreview,
-    /// Park & Kim: gravity-compensated inverted pendulum mode.
-    ParkGcipm,
-    /// Katoh & Mori: Van der Pol oscillator.
-    VanDerPol,
-}
-
-impl Generator {
-    pub const ALL: [Generator; 5] = [
-        Generator::Pta,
-        Generator::OhishiIpm,
-        Generator::KajitaPreview,
-        Generator::ParkGcipm,
-        Generator::VanDerPol,
-    ];
-    pub const NAMES: [&'static str; 5] = [
-        "pta",
-        "ohishi_ipm",
-        "kajita_preview",
-        "park_gcipm",
-        "vanderpol",
-    ];
-
-    pub fn name(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-
-    pub fn from_name(s: &str) -> Option<Generator> {
-        Self::NAMES
-            .iter()
-            .position(|n| *n == s)
-            .map(|i| Self::ALL[i])
-    }
-}
 
 /// What a generator plans one step from: the step's start, the phases' durations, and what PTA's
 /// planner fixed for everyone (footsteps, swing, hip height).
@@ -144,40 +100,6 @@ impl HipPattern {
             ds: hermite_ds(frame, &ss),
             ss,
         }
-    }
-}
-
-/// The hip's x and y for one step by `generator`, or None for PTA (whose pattern the planner
-/// has made already).
-pub fn hip_pattern(generator: Generator, frame: &StepFrame) -> Option<HipPattern> {
-    match generator {
-        Generator::Pta => None,
-        Generator::OhishiIpm => Some(super::ohishi_ipm::pattern(frame)),
-        Generator::ParkGcipm => Some(super::park_gcipm::pattern(frame)),
-        Generator::KajitaPreview => Some(super::kajita_preview::pattern(frame)),
-        Generator::VanDerPol => Some(super::vanderpol::pattern(frame)),
-    }
-}
-
-/// The working state `generator`'s planning of one step holds in this implementation [bytes]
-/// (`size_of` of what it computes the hip pattern from; the README's compute table): PTA its
-/// boundary conditions (Eq. 16, 22-23), the pendulums their two solved boundary value problems
-/// (Park's with its forcing), the preview controller its gains and reference ZMP and the
-/// cart's state, the oscillator its state and its limit cycle's period, amplitude and phase.
-/// The stored result, the hip's Hermite pieces, is the same type for every generator.
-pub fn working_state_bytes(generator: Generator) -> usize {
-    use std::mem::size_of;
-    let bvp = size_of::<super::pendulum::PendulumBvp>();
-    match generator {
-        Generator::Pta => size_of::<super::pta::HipX>() + size_of::<super::pta::HipY>(),
-        Generator::OhishiIpm => 2 * bvp,
-        Generator::ParkGcipm => 2 * (bvp + size_of::<Axis>()),
-        Generator::KajitaPreview => {
-            size_of::<super::kajita_preview::Preview>()
-                + size_of::<super::kajita_preview::ZmpReference>()
-                + size_of::<nalgebra::Vector3<f64>>()
-        }
-        Generator::VanDerPol => size_of::<(f64, f64)>() + size_of::<(f64, f64, f64)>(),
     }
 }
 
@@ -259,8 +181,9 @@ pub fn hermite_ds(frame: &StepFrame, ss: &[Axis; 2]) -> [Axis; 2] {
 pub mod fixture {
     use super::super::planner::{self, StepCommand, StepDesign, StepStart};
     use super::super::trajectory::{PhaseKind, Traj3};
-    use super::{Generator, StepFrame};
+    use super::StepFrame;
     use crate::config::GaitParams;
+    use crate::config::Generator;
     use crate::frames::{Motion, Odom, Point3, Side};
 
     pub struct Fixture {
@@ -341,6 +264,7 @@ mod tests {
     use super::super::trajectory::PhaseKind;
     use super::fixture::{fixture, DESIGN};
     use super::*;
+    use crate::config::Generator;
 
     #[test]
     fn every_generator_plans_a_c1_step_with_the_shared_parts() {

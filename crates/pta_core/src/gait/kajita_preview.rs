@@ -23,10 +23,10 @@
 //! of the hip height. The controller plans the double and the single support; the hip follows
 //! from the centre of mass through the mass model, with the swing foot where it is planned.
 
+use super::footstep::{footstep, StepCommand};
 use super::generator::{
     com_of, hip_of, knot, pendulum_height, sampled_axis, HipPattern, StepFrame, G, KNOTS,
 };
-use super::planner::{footstep, StepCommand};
 use crate::config::GaitParams;
 use nalgebra::{Matrix3, RowVector3, Vector3};
 

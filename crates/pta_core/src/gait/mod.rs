@@ -2,6 +2,8 @@
 //! the trajectory types a walk is made of, the footstep sequence, and the paper's four
 //! comparison systems as hip pattern generators beside PTA ([`generator`]).
 
+pub mod dispatch;
+pub mod footstep;
 pub mod generator;
 pub mod hermite;
 pub mod kajita_preview;

@@ -47,9 +47,9 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
 #[cfg(test)]
 mod tests {
     use super::super::generator::fixture::fixture;
-    use super::super::generator::Generator;
     use super::super::trajectory::PhaseKind;
     use super::*;
+    use crate::config::Generator;
 
     #[test]
     fn single_support_is_the_closed_form_cosh_sinh_solution() {

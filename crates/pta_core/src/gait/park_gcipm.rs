@@ -102,9 +102,9 @@ pub fn pattern(frame: &StepFrame) -> HipPattern {
 #[cfg(test)]
 mod tests {
     use super::super::generator::fixture::fixture;
-    use super::super::generator::Generator;
     use super::super::trajectory::PhaseKind;
     use super::*;
+    use crate::config::Generator;
 
     /// The two-mass equation as Park & Kim state it, integrated by RK4 in the hip coordinate
     /// itself (not through the reduction to W and q): with c_b = body_of(h) and

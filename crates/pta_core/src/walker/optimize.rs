@@ -11,8 +11,8 @@
 //! them is infeasible. Deterministic, bounded number of evaluations, no allocation.
 
 use crate::config::GaitParams;
+use crate::config::Generator;
 use crate::frames::Motion;
-use crate::gait::generator::Generator;
 use crate::gait::planner::{plan_step, DesignBounds, StepCommand, StepDesign, StepStart};
 use crate::gait::trajectory::Phase;
 use crate::robot::{BodyError, Kinematics, RobotModel};
