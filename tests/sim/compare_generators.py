@@ -8,12 +8,16 @@ the real node through tests/sim/run_scenario, one simulation at a time.
   .venv/bin/python tests/sim/compare_generators.py table docs/comparison/reports
 
 `sweep`: the flat-ground tuning of every baseline (SWEEP below: a few settings each, `flat`
-scenario, 20 steps); one line per run, and the choice: among the settings that cross (the
-simulator's ground truth), the lowest median touchdown velocity of the sole (the paper's m7
-velocity), ties by the lower mean F_R; if none crosses, the most true steps. `run`: every generator with its chosen settings (TUNED,
-the sweep's choices) on SCENARIOS, reports GEN-SCENARIO.json (trimmed to what the tables and a
-reader need, see `trim`), then the tables. `table`: the tables from such reports, as the README
-shows them between its COMPARISON markers (tests/sim/test_sim_compare.py checks that).
+scenario, 20 steps); one line per run, DIR/sweep.json, the README's sweep table, and the
+choice: among the settings that cross (the simulator's ground truth), the lowest median
+touchdown velocity of the sole (the paper's m7 velocity), ties by the lower mean F_R; if none
+crosses, the most true steps. `run`: every generator with its chosen settings (TUNED, the
+sweep's choices) on SCENARIOS, reports GEN-SCENARIO.json (trimmed to what the tables and a
+reader need, see `trim`; the full reports and node logs under --work), then the table. A walk
+the node refuses at start-up (its parameter check) is a result too: the report holds the
+refusal. `table`: the table from such reports, as the README shows it between its COMPARISON
+markers (tests/sim/test_sim_compare.py checks that). `fig12`: the paper's Fig. 12 (PTA and
+Park on paper-exp2) from the traces of `run --traces`.
 
 Definitions (reports' touchdown events, tests/sim/ptasim/report.py):
 - m7 velocity: the sole's downward speed over the last physics step (1 ms) before a touchdown's
