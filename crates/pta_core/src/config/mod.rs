@@ -14,7 +14,7 @@ mod value;
 
 pub use table::{descriptor, DESCRIPTORS};
 pub use types::{
-    CommandParams, ContactParams, ControlParams, FallParams, FeedbackParams, GaitParams,
+    CommandParams, ContactParams, ControlParams, FallParams, FeedbackParams, GaitParams, Generator,
     MarkerParams, OdometryParams, Params, RobotParams, SensorParams, ServoParams,
 };
 pub use value::{ConfigError, Descriptor, Value, ValueKind};

@@ -80,6 +80,26 @@ pub struct GaitParams {
     /// Headroom the planner keeps inside every joint's limits [rad], for what run time adds
     /// to the plan (servo compensation, ZMP feedback).
     pub joint_limit_margin: f64,
+    /// The hip pattern generator: PTA or one of the paper's comparison systems.
+    pub generator: Generator,
+    /// Height of the comparison generators' pendulum or cart [m]; 0: the mass model's own
+    /// (see [`Generator`]).
+    pub pendulum_height: f64,
+    /// Lateral distance of the pendulum (IPM generators) or of the oscillator's extreme
+    /// (Van der Pol) from the stance foot at the single-support boundaries [m].
+    pub pendulum_offset_y: f64,
+    /// How far inside the stance sole's centre, towards the other foot, the mass-model
+    /// generators put their reference ZMP (`kajita_preview`) or pivot (`park_gcipm`) [m].
+    pub zmp_inset_y: f64,
+    /// The robot's centre of mass ahead of the hip at the rest pose [m], for the comparison
+    /// generators (their models place the mass point this far ahead of the hip).
+    pub com_offset_x: f64,
+    /// Mass of one leg over the robot's mass, for the comparison generators' mass models.
+    pub leg_mass_share: f64,
+    /// Preview horizon of `kajita_preview` [s].
+    pub preview_horizon: f64,
+    /// Van der Pol nonlinearity mu / omega (dimensionless) of `vanderpol`.
+    pub vanderpol_mu: f64,
 }
 
 /// Touchdown detection and terrain adaptation from the sole forces.
@@ -200,4 +220,48 @@ pub struct Params {
     pub odometry: OdometryParams,
     pub markers: MarkerParams,
     pub fall: FallParams,
+}
+
+/// Which hip pattern generator plans the walk.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Generator {
+    /// The Polynomial Trajectory Algorithm (paper section 4).
+    #[default]
+    Pta,
+    /// Ohishi et al. 1997: 3-D inverted pendulum mode.
+    OhishiIpm,
+    /// Kajita et al. 2003: preview control of the ZMP.
+    KajitaPreview,
+    /// Park & Kim: gravity-compensated inverted pendulum mode.
+    ParkGcipm,
+    /// Katoh & Mori: Van der Pol oscillator.
+    VanDerPol,
+}
+
+impl Generator {
+    pub const ALL: [Generator; 5] = [
+        Generator::Pta,
+        Generator::OhishiIpm,
+        Generator::KajitaPreview,
+        Generator::ParkGcipm,
+        Generator::VanDerPol,
+    ];
+    pub const NAMES: [&'static str; 5] = [
+        "pta",
+        "ohishi_ipm",
+        "kajita_preview",
+        "park_gcipm",
+        "vanderpol",
+    ];
+
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    pub fn from_name(s: &str) -> Option<Generator> {
+        Self::NAMES
+            .iter()
+            .position(|n| *n == s)
+            .map(|i| Self::ALL[i])
+    }
 }

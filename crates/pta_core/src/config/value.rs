@@ -1,6 +1,7 @@
 //! A setting's value from outside, its type, and how each Rust type of a setting reads and
 //! writes it.
 
+use super::types::Generator;
 use crate::frames::Side;
 use std::fmt;
 
@@ -189,6 +190,24 @@ impl Setting for Side {
                 key,
                 format!("{s:?} is neither \"left\" nor \"right\""),
             )),
+            _ => Err(type_mismatch(key, Self::KIND, v)),
+        }
+    }
+}
+
+impl Setting for Generator {
+    const KIND: ValueKind = ValueKind::String;
+    fn to_value(&self) -> Value {
+        Value::String(self.name().to_string())
+    }
+    fn from_value(key: &str, v: &Value) -> Result<Self, ConfigError> {
+        match v {
+            Value::String(s) => Generator::from_name(s).ok_or_else(|| {
+                ConfigError::new(
+                    key,
+                    format!("{s:?} is not one of {}", Generator::NAMES.join(", ")),
+                )
+            }),
             _ => Err(type_mismatch(key, Self::KIND, v)),
         }
     }

@@ -11,6 +11,7 @@
 //! them is infeasible. Deterministic, bounded number of evaluations, no allocation.
 
 use crate::config::GaitParams;
+use crate::config::Generator;
 use crate::frames::Motion;
 use crate::gait::planner::{plan_step, DesignBounds, StepCommand, StepDesign, StepStart};
 use crate::gait::trajectory::Phase;
@@ -260,7 +261,13 @@ impl DesignSearch {
         match p.purpose {
             Purpose::Init => {
                 self.best = Some(p.e);
-                self.enter(0, Axis2::X);
+                if self.gait.generator == Generator::Pta {
+                    self.enter(0, Axis2::X);
+                } else {
+                    // The free choices are PTA's; the other generators' hip patterns do not
+                    // depend on them, and one evaluation checks the step.
+                    self.stage = Stage::Done;
+                }
             }
             Purpose::Candidate { k } => {
                 let Stage::Search { axis, .. } = self.stage else {

@@ -26,8 +26,8 @@ mod stopping;
 mod swing;
 mod swing_ended;
 
-use double_support::Judged;
 pub use double_support::DoubleSupport;
+use double_support::Judged;
 pub use halting::Halting;
 use late_descent::Descent;
 pub use late_descent::LateDescent;
