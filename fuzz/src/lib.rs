@@ -236,7 +236,9 @@ fn walker_table() -> ParamTable {
         ros_args::ParamValue::Bool(false),
         "",
     ));
-    ParamTable::new(specs, Some(validator(Arc::new(OnceLock::new()))))
+    // The gate as at start-up: standing with the bundled generator.
+    let gate = pta_walker::bridge::generator_gate::GeneratorGate::default();
+    ParamTable::new(specs, Some(validator(Arc::new(OnceLock::new()), gate)))
 }
 
 pub fn get_parameters_cdr(data: &[u8]) {
