@@ -23,6 +23,9 @@ STATUS = f"{FQN}: node name"
 LOG_INFO, LOG_ERROR = 20, 40
 DIAG_OK, DIAG_ERROR = 0, 2
 START_TIMEOUT = 15.0     # process start + DDS discovery
+# Two walkers and this test's node finding each other: SPDP announcements come every few seconds,
+# and a loaded 2-core run (the suite's own simulations beside it) took more than 15 s.
+GRAPH_TIMEOUT = 30.0
 DETECT_TIMEOUT = 10.0    # an announcement reaches the node, the next 1 Hz diagnostics
 
 
@@ -214,7 +217,7 @@ def test_other_names_and_namespaces_are_no_error(ros, node_process):
         start_walker(node_process, "-r", "__node:=pta_walker_2")
         ros.wait_for(lambda: ("pta_walker_2", "/") in ros.node.get_node_names_and_namespaces()
                      and ("pta_walker", "/") in ros.node.get_node_names_and_namespaces(),
-                     START_TIMEOUT, what="both walkers in the graph")
+                     GRAPH_TIMEOUT, what="both walkers in the graph")
         # the walker has taken in the others: the test's node, /robot1/pta_walker, /pta_walker_2
         ros.wait_for(lambda: (s := last_status(diags)) is not None
                      and int(kv(s)["other_nodes_in_graph"]) >= 3, DETECT_TIMEOUT,
