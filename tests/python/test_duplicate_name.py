@@ -8,6 +8,13 @@ os.getpid() (Fast DDS writes its low 16 bits into its GUID prefixes), the host a
 binding a socket to them (only this machine's own addresses can be bound), the node names from
 rclpy's graph.
 
+Two walkers are started one after the other, the second once rclpy's graph knows the first:
+two RustDDS participants that start within the same ~100 ms leave rclpy's graph without their
+node-level endpoints (/rosout, parameters, ros_discovery_info) and hence without their node
+names, for good (reproduced with the walker of 7a57285 as well; one walker, or two started
+1.5 s apart, are always found within 0.3 s). That is a discovery defect between RustDDS and
+Fast DDS, not what these tests are about: they test a name clash between running nodes.
+
 Every wait is for a condition, bounded. The "no error" control waits until the node's
 diagnostics show that it has taken in the other participants' announcements
 (`other_nodes_in_graph`), and then shows that an actual duplicate is reported.
@@ -78,6 +85,17 @@ def is_local_address(addr: str) -> bool:
         except OSError:
             return False
     return True
+
+
+def graph_text(ros) -> str:
+    """What rclpy's graph holds: the node names, and who publishes /joint_trajectory and
+    /rosout (endpoints come from DDS discovery, node names from `ros_discovery_info`)."""
+    lines = [f"nodes: {sorted(ros.node.get_node_names_and_namespaces())}"]
+    for topic in ("/joint_trajectory", "/rosout"):
+        lines.append(f"{topic} publishers: " + ", ".join(
+            sorted(f"{i.node_namespace}/{i.node_name} [{prefix_of(i.endpoint_gid)}]"
+                   for i in ros.node.get_publishers_info_by_topic(topic))))
+    return "\n".join(lines)
 
 
 def start_walker(node_process, *args):
@@ -171,11 +189,15 @@ def test_two_walkers_with_the_same_name_both_report(ros, node_process):
     logs = ros.collect(Log, "/rosout", rosout)
     diags = ros.collect(DiagnosticArray, "/diagnostics", deep)
     a = start_walker(node_process)
+    ros.wait_for(lambda: len(participant_of_node(ros, "/joint_trajectory", NODE)) == 1,
+                 START_TIMEOUT, what="the first /pta_walker in rclpy's graph",
+                 detail=lambda: graph_text(ros))
     b = start_walker(node_process)
     # the two participants, from rclpy's graph: both publish /joint_trajectory as /pta_walker
     both = ros.wait_for(lambda: (p := participant_of_node(ros, "/joint_trajectory", NODE))
                         and len(p) == 2 and p, START_TIMEOUT,
-                        what="two /pta_walker publishers of /joint_trajectory")
+                        what="two /pta_walker publishers of /joint_trajectory",
+                        detail=lambda: graph_text(ros))
     assert all(p.startswith("01.12.") for p in both), both   # RustDDS
     pattern = rf"\[ERROR\] .*another node named {FQN} is in the ROS graph: DDS participant ([0-9a-f.]+)"
     named_by_a = a.wait_for_output(pattern, DETECT_TIMEOUT, stream="stderr", ros=ros).group(1)
@@ -214,10 +236,14 @@ def test_other_names_and_namespaces_are_no_error(ros, node_process):
     ros.executor.add_node(other_ns)
     try:
         start_walker(node_process)
+        ros.wait_for(lambda: ("pta_walker", "/") in ros.node.get_node_names_and_namespaces(),
+                     GRAPH_TIMEOUT, what="the first walker in the graph",
+                     detail=lambda: graph_text(ros))
         start_walker(node_process, "-r", "__node:=pta_walker_2")
         ros.wait_for(lambda: ("pta_walker_2", "/") in ros.node.get_node_names_and_namespaces()
                      and ("pta_walker", "/") in ros.node.get_node_names_and_namespaces(),
-                     GRAPH_TIMEOUT, what="both walkers in the graph")
+                     GRAPH_TIMEOUT, what="both walkers in the graph",
+                     detail=lambda: graph_text(ros))
         # the walker has taken in the others: the test's node, /robot1/pta_walker, /pta_walker_2
         ros.wait_for(lambda: (s := last_status(diags)) is not None
                      and int(kv(s)["other_nodes_in_graph"]) >= 3, DETECT_TIMEOUT,
