@@ -108,6 +108,12 @@ pta_walker:
       crouch: 0.02                  # m the halt lowers the hip
       halt_duration: 0.3            # s
       imu_timeout: 0.1              # s
+    push:                           # push recognition (imu) and the catch step
+      enabled: true
+      lean_rate: 0.6                # 1/s: the pelvis's lean rate (gyro) that marks a push
+      step_time: 0.3                # s: swing foot onto the ground at the capture point
+      margin: 0.02                  # m beyond the capture point
+      settle_time: 0.5              # s: hip between the feet after the catch
     record_path: ""                 # rosbag2 MCAP recording of all topics; empty: off
     realtime:
       priority: 0                   # SCHED_FIFO 1-99 for the control loop, memory locked; 0: off

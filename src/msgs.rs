@@ -571,6 +571,7 @@ impl WalkState {
     pub const PHASE_DOUBLE_SUPPORT: u8 = 3;
     pub const PHASE_STOP: u8 = 4;
     pub const PHASE_HALT: u8 = 5;
+    pub const PHASE_CATCH: u8 = 6;
     pub const SUPPORT_BOTH: u8 = 0;
     pub const SUPPORT_LEFT: u8 = 1;
     pub const SUPPORT_RIGHT: u8 = 2;

@@ -212,3 +212,61 @@ fn a_tipping_pelvis_halts_the_walk_and_only_a_zero_command_re_arms_it() {
     assert_ne!(d.level, DiagnosticStatus::ERROR, "{}", d.message);
     assert!(!d.message.contains("halted") && value(&d, "halted") == "no");
 }
+
+#[test]
+fn a_push_in_single_support_is_caught_and_said_so_in_state_diagnostics_and_the_log() {
+    let mut r = Rig::new();
+    let upright = || vec![imu("base_link", pitched(0.0), 0.0)];
+    r.tick(upright(), vec![twist(0.03)]);
+    let mut single = 0;
+    for _ in 0..2000 {
+        // Well into a single support: the swing foot in the air.
+        if r.tick(upright(), vec![]).phase == WalkState::PHASE_SINGLE_SUPPORT {
+            single += 1;
+            if single > 100 {
+                break;
+            }
+        } else {
+            single = 0;
+        }
+    }
+    assert!(single > 100, "no single support");
+    r.log.take();
+    // Tipping forward at 3.5 / s: the capture point beyond the stance sole's toe.
+    let s = r.tick(vec![imu("base_link", pitched(0.05), 3.5)], vec![]);
+    assert_eq!(
+        (s.phase, s.phase_name.as_str()),
+        (WalkState::PHASE_CATCH, "catch")
+    );
+    let d = r.walker_diag();
+    assert_eq!(d.level, DiagnosticStatus::WARN, "{}", d.message);
+    assert!(
+        d.message
+            .contains("catching a push (pelvis tipping forward"),
+        "{}",
+        d.message
+    );
+    assert_eq!(value(&d, "pushes_recognised"), "1");
+    assert_eq!(value(&d, "catch_steps"), "1");
+    assert!(value(&d, "last_push").contains("forward"));
+    let logged = r.log.take();
+    for line in [
+        "push recognised: pelvis tipping forward at 3.50 / s",
+        "catch step: the capture point",
+    ] {
+        assert!(
+            logged.iter().any(|(_, l)| l.starts_with(line)),
+            "{line}: {logged:?}"
+        );
+    }
+    // The catch ends in a stand, no halt, and the walk goes on.
+    let mut walked = false;
+    for _ in 0..1000 {
+        if r.tick(upright(), vec![]).phase == WalkState::PHASE_SINGLE_SUPPORT {
+            walked = true;
+            break;
+        }
+    }
+    assert!(walked, "the walk did not go on after the catch");
+    assert_eq!(value(&r.walker_diag(), "halted"), "no");
+}

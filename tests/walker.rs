@@ -1178,6 +1178,203 @@ fn without_an_imu_or_with_an_upright_one_nothing_halts() {
     }
 }
 
+/// Walks upright (IMU level) until the middle of the second step's swing; returns the time.
+fn walk_to_second_swing(w: &mut Walker, sim: &Sim) -> f64 {
+    let mut t = 0.0;
+    loop {
+        sim.feed(w, t);
+        w.accept_imu(t, pitched(0.0), [0.0; 3]).expect("imu");
+        let s = w.tick(t).clone();
+        if s.phase == PhaseKind::Single && s.step >= 2 && s.time_in_phase > 0.5 * s.phase_duration {
+            return t;
+        }
+        t += DT;
+        assert!(t < 30.0, "never reached the second swing");
+    }
+}
+
+/// Every point of the walker's window within the URDF's position limits, and consecutive
+/// points within its velocity limits.
+fn window_within_limits(w: &Walker, model: &RobotModel) -> Result<(), String> {
+    let win = w.window();
+    for (k, sp) in win.iter().enumerate() {
+        for (j, info) in model.joints.iter().enumerate() {
+            let q = sp.joints.q[j];
+            if q < info.lower - 1e-9 || q > info.upper + 1e-9 {
+                return Err(format!(
+                    "point {k}: joint {j} at {q} outside [{}, {}]",
+                    info.lower, info.upper
+                ));
+            }
+            if k > 0 {
+                let v = (q - win[k - 1].joints.q[j]) / (sp.time - win[k - 1].time);
+                if v.abs() > info.velocity * (1.0 + 1e-6) {
+                    return Err(format!("point {k}: joint {j} moves at {v} rad/s"));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn a_push_in_single_support_is_caught_with_a_step_c1_within_the_limits_and_the_walk_goes_on() {
+    let (model, mut p) = setup();
+    walking(&mut p, 5);
+    let max_step = p.command.max_step_length;
+    let mut w = Walker::new(model.clone(), p, 0.0).expect("walker");
+    let sim = Sim::flat();
+    let mut t = walk_to_second_swing(&mut w, &sim);
+    let Support::Single(stance) = w.status().support else {
+        panic!("not in single support");
+    };
+    let swing = stance.other();
+    let stance_at = w.status().targets.feet[stance.index()].p;
+    let planned = w.timeline().current().phase.end_state().feet[swing.index()].p;
+    let steps = w.counters().steps;
+    // A push backward: the pelvis tips back at 1.2 / s (the capture point still over the
+    // stance sole), 1.8 / s (beyond its heel), then 3 / s (the push's momentum growing), 0.1 s
+    // in all; then the robot comes upright again.
+    let mut first = None;
+    let mut caught = None;
+    let mut prev = w.status().targets;
+    let mut worst: f64 = 0.0;
+    let t_push = t;
+    let push_end = t + 0.1;
+    let end = t + 3.0;
+    while t < end {
+        t += DT;
+        sim.feed(&mut w, t);
+        let (a, rate) = match t - t_push {
+            x if x < 0.02 => (-0.03, -1.2),
+            x if x < 0.05 => (-0.02, -1.8),
+            x if x < 0.1 => (-0.05, -3.0),
+            _ => (0.0, 0.0),
+        };
+        w.accept_imu(t, pitched(a), [0.0, rate, 0.0]).expect("imu");
+        let s = w.tick(t).clone();
+        for e in w.events() {
+            match e {
+                Event::PushRecognised(push) => assert_eq!(push.direction(), "backward"),
+                Event::CatchStep { side, step } => {
+                    assert_eq!(*side, swing);
+                    first.get_or_insert(*step);
+                }
+                _ => {}
+            }
+        }
+        if first.is_some() && t < push_end {
+            assert_eq!(s.phase, PhaseKind::Catch);
+        }
+        if s.phase == PhaseKind::Catch {
+            caught = Some((s.targets.feet, s.support));
+        }
+        window_within_limits(&w, &model).unwrap_or_else(|e| panic!("t = {t}: {e}"));
+        for (a, b) in [
+            (prev.hip, s.targets.hip),
+            (prev.feet[0], s.targets.feet[0]),
+            (prev.feet[1], s.targets.feet[1]),
+        ] {
+            let dv = (b.v - a.v).coords.norm();
+            worst = worst.max(dv - a.a.coords.norm().max(b.a.coords.norm()) * DT);
+        }
+        prev = s.targets;
+    }
+    let first = first.expect("a catch step");
+    // C1: no velocity jump. The check allows what the acceleration at the two ticks explains;
+    // at a re-plan inside a tick the old path's acceleration up to the join is not seen, which
+    // makes up to ~1 mm/s here; a jump in velocity would be the foot's speed (>= 0.1 m/s).
+    assert!(
+        worst < 3e-3,
+        "velocity jumps by {worst} m/s beyond its acceleration"
+    );
+    assert_eq!(w.counters().pushes_recognised, 1);
+    assert_eq!(w.counters().catch_steps, 1);
+    assert_eq!(w.counters().falls_predicted, 0);
+    // The first estimate: behind the stance sole's heel, the landing behind the planned one
+    // (that was ahead), within a commanded step.
+    let heel = model.leg(stance).sole.min_x;
+    assert!(first.capture_point.x() < stance_at.x() + heel, "{first:?}");
+    assert!(
+        first.landing.x() < planned.x() - 0.05,
+        "{first:?} vs {planned:?}"
+    );
+    // The landing followed the capture point as the push grew, within the longest step, on
+    // the ground, beside the stance foot at its nominal place.
+    let (feet, support) = caught.expect("a catch phase");
+    assert_eq!(support, Support::Both, "the catch ends in double support");
+    let landed = feet[swing.index()].p;
+    assert!(
+        landed.x() < first.landing.x() - 0.005,
+        "{landed:?} vs {first:?}"
+    );
+    assert!(stance_at.x() - landed.x() <= max_step + 1e-9, "{landed:?}");
+    assert!((landed.z() - stance_at.z()).abs() < 1e-9, "{landed:?}");
+    assert!(
+        (landed.y() - planned.y()).abs() < 1e-9,
+        "{landed:?} vs {planned:?}"
+    );
+    assert_eq!(feet[stance.index()].p, stance_at);
+    // From the stand after the catch the walk goes on (the catch is no commanded step).
+    let events = run(&mut w, Some(&sim), t, t + 20.0);
+    assert!(w.counters().steps > steps + 1, "{events:?}");
+    assert_eq!(w.counters().catch_steps, 1);
+}
+
+#[test]
+fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
+    let (model, mut p) = setup();
+    walking(&mut p, 4);
+    for (rate, catch) in [(0.3, false), (0.8, false)] {
+        let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+        let sim = Sim::flat();
+        let mut t = walk_to_second_swing(&mut w, &sim);
+        let end = t + 0.1;
+        while t < end {
+            t += DT;
+            sim.feed(&mut w, t);
+            // Leaning 0.8 / s with the hip 0.2 m up: the capture point 2.3 cm ahead, over the
+            // stance sole (5 cm to its toe); 0.3 / s is the walk's own kind of sway.
+            w.accept_imu(t, pitched(0.0), [0.0, rate, 0.0])
+                .expect("imu");
+            w.tick(t);
+            assert_ne!(w.status().phase, PhaseKind::Catch);
+        }
+        run(&mut w, Some(&sim), t, t + 15.0);
+        assert_eq!(
+            w.counters().pushes_recognised,
+            u64::from(rate > 0.6),
+            "{rate}"
+        );
+        assert_eq!(w.counters().catch_steps > 0, catch);
+        assert_eq!(w.counters().steps, 4);
+        assert_eq!(w.status().phase, PhaseKind::Stand);
+    }
+}
+
+#[test]
+fn without_an_imu_or_with_push_off_no_push_is_recognised() {
+    let (model, mut p) = setup();
+    walking(&mut p, 3);
+    let sim = Sim::flat();
+    let mut off = p.clone();
+    off.push.enabled = false;
+    for (params, imu) in [(p.clone(), false), (off, true)] {
+        let mut w = Walker::new(model.clone(), params, 0.0).expect("walker");
+        let mut t = 0.0;
+        while t < 15.0 {
+            sim.feed(&mut w, t);
+            if imu {
+                w.accept_imu(t, pitched(0.05), [0.0, 2.0, 0.0]).ok();
+            }
+            w.tick(t);
+            t += DT;
+        }
+        assert_eq!(w.counters().pushes_recognised, 0);
+        assert_eq!(w.counters().catch_steps, 0);
+    }
+}
+
 #[test]
 fn generator_changes_only_while_standing() {
     let (model, p) = setup();

@@ -9,11 +9,15 @@ uint8 PHASE_SINGLE_SUPPORT = 2
 uint8 PHASE_DOUBLE_SUPPORT = 3
 uint8 PHASE_STOP = 4
 uint8 PHASE_HALT = 5
+uint8 PHASE_CATCH = 6
 # PHASE_START: weight shift from a stand; PHASE_STOP: final double support into a stand;
 # PHASE_HALT: the walk halted because a fall was predicted (feet down, hip lowered; a stand
 # follows, and a new walk needs a zero command first; /diagnostics says why).
+# PHASE_CATCH: a push was recognised (imu) and is caught: the swing foot steps to the capture
+# point (support is the stance foot), then the hip settles between the feet (support both);
+# a stand follows, from which a walk still requested goes on.
 uint8 phase
-# stand, start, single, double, stop or halt
+# stand, start, single, double, stop, halt or catch
 string phase_name
 
 uint8 SUPPORT_BOTH = 0

@@ -24,9 +24,9 @@ use ros_args::{LogSeverity, ParamValue};
 
 /// The parameter groups this node owns: an override in one of them that names no parameter
 /// is a typo and stops start-up (rclcpp would only warn).
-pub const GROUPS: [&str; 11] = [
+pub const GROUPS: [&str; 12] = [
     "robot", "sensors", "control", "gait", "contact", "feedback", "servo", "command", "odometry",
-    "markers", "fall",
+    "markers", "fall", "push",
 ];
 
 /// The declared parameters, from the descriptor table, with the bundled values as defaults.
@@ -448,6 +448,7 @@ impl WalkerController {
                     PhaseKind::Halt => self.log.warn(
                         "halting: feet down, hip lowered; a new walk needs a zero command first",
                     ),
+                    PhaseKind::Catch => {}
                 },
                 Event::Touchdown {
                     side,
@@ -493,6 +494,17 @@ impl WalkerController {
                         )),
                     }
                 }
+                Event::PushRecognised(push) => {
+                    self.log.warn(&format!("push recognised: {push}"))
+                }
+                Event::CatchStep { side, step } => self.log.warn(&format!(
+                    "catch step: the capture point ({:.0}, {:.0}) mm is beyond the stance sole; \
+                     the {side} foot steps to ({:.0}, {:.0}) mm, then a stand",
+                    step.capture_point.x() * 1e3,
+                    step.capture_point.y() * 1e3,
+                    step.landing.x() * 1e3,
+                    step.landing.y() * 1e3
+                )),
                 Event::FallPredicted(cause) => {
                     self.log.error(&format!("fall predicted: {cause}; halting the walk"))
                 }
@@ -718,6 +730,13 @@ impl Controller for WalkerController {
                 DiagnosticStatus::ERROR,
                 format!("halted: fall predicted ({cause}); send a zero command, then walk again"),
             ),
+            None if s.phase == PhaseKind::Catch => (
+                DiagnosticStatus::WARN,
+                match w.last_push() {
+                    Some(p) => format!("catching a push ({p})"),
+                    None => "catching a push".into(),
+                },
+            ),
             None => (level, message),
         };
         let f = |v: f64| format!("{v:.4}");
@@ -755,6 +774,13 @@ impl Controller for WalkerController {
                     .map_or("no imu".into(), |t| format!("{:.2}", t.to_degrees())),
             ),
             KeyValue::new("falls_predicted", c.falls_predicted),
+            KeyValue::new("pushes_recognised", c.pushes_recognised),
+            KeyValue::new("catch_steps", c.catch_steps),
+            KeyValue::new(
+                "last_push",
+                w.last_push()
+                    .map_or(String::from("none"), |p| p.to_string()),
+            ),
             KeyValue::new(
                 "halted",
                 s.halted.map_or(String::from("no"), |c| c.to_string()),

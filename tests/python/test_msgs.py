@@ -62,7 +62,7 @@ def test_generated_class_matches_msg_file(cls):
 def test_walk_state_constants():
     phases = {name: getattr(WalkState, name) for name in (
         "PHASE_STAND", "PHASE_START", "PHASE_SINGLE_SUPPORT", "PHASE_DOUBLE_SUPPORT", "PHASE_STOP",
-        "PHASE_HALT")}
+        "PHASE_HALT", "PHASE_CATCH")}
     supports = {name: getattr(WalkState, name) for name in (
         "SUPPORT_BOTH", "SUPPORT_LEFT", "SUPPORT_RIGHT")}
     # distinct values that fit the uint8 fields they are stored in

@@ -32,8 +32,8 @@ mod zmp;
 pub use config::Generator;
 pub use config::{
     descriptor, CommandParams, ConfigError, ContactParams, ControlParams, Descriptor, FallParams,
-    FeedbackParams, GaitParams, MarkerParams, OdometryParams, Params, RobotParams, SensorParams,
-    ServoParams, Value, ValueKind, DESCRIPTORS, MAX_SENSORS,
+    FeedbackParams, GaitParams, MarkerParams, OdometryParams, Params, PushParams, RobotParams,
+    SensorParams, ServoParams, Value, ValueKind, DESCRIPTORS, MAX_SENSORS,
 };
 pub use frames::{
     Base, Motion, Odom, Point2, Point3, Side, Sole, Support, Vector, Vector2, GRAVITY,
@@ -53,8 +53,8 @@ pub use walker::optimize::{optimise, StepReport};
 pub use walker::request::Request;
 pub use walker::timeline::{Scheduled, Timeline};
 pub use walker::{
-    check_params, Contact, Counters, Event, FallCause, ImuReject, PressureReject, Setpoint, Status,
-    Touchdown, TrunkSample, Walker,
+    check_params, CatchStep, Contact, Counters, Event, FallCause, ImuReject, PressureReject, Push,
+    Setpoint, Status, Touchdown, TrunkSample, Walker,
 };
 pub use wrench::{forces_for_cop, wrench_cop, WrenchReject};
 pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, MAX_VERTICES};

@@ -227,6 +227,13 @@ impl Params {
                 halt_duration: 0.3,
                 imu_timeout: 0.1,
             },
+            push: PushParams {
+                enabled: true,
+                lean_rate: 0.6,
+                step_time: 0.3,
+                margin: 0.02,
+                settle_time: 0.5,
+            },
         }
     }
 

@@ -15,7 +15,7 @@ mod value;
 pub use table::{descriptor, DESCRIPTORS};
 pub use types::{
     CommandParams, ContactParams, ControlParams, FallParams, FeedbackParams, GaitParams, Generator,
-    MarkerParams, OdometryParams, Params, RobotParams, SensorParams, ServoParams,
+    MarkerParams, OdometryParams, Params, PushParams, RobotParams, SensorParams, ServoParams,
 };
 pub use value::{ConfigError, Descriptor, Value, ValueKind};
 

@@ -199,6 +199,23 @@ pub struct FallParams {
     pub imu_timeout: f64,
 }
 
+/// Push recognition and the catch step (see `walker::push`, `walker::capture`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PushParams {
+    /// Recognise pushes from the imu input and catch them with a step; false: a push is
+    /// walked through like any other disturbance.
+    pub enabled: bool,
+    /// The pelvis's lean rate (gyro) that marks a push [1/s]; the walk's own stays below a
+    /// tenth of the default.
+    pub lean_rate: f64,
+    /// Duration of the catch step: the swing foot to the capture point, on the ground [s].
+    pub step_time: f64,
+    /// The catch step lands this far beyond the estimated capture point [m].
+    pub margin: f64,
+    /// Duration of the double support after the catch: the hip between the feet, at rest [s].
+    pub settle_time: f64,
+}
+
 /// The visualisation markers.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MarkerParams {
@@ -220,6 +237,7 @@ pub struct Params {
     pub odometry: OdometryParams,
     pub markers: MarkerParams,
     pub fall: FallParams,
+    pub push: PushParams,
 }
 
 /// Which hip pattern generator plans the walk.

@@ -193,6 +193,9 @@ pub enum PhaseKind {
     Stop,
     /// The halt after a predicted fall: feet down where they are, hip lowered, ending at rest.
     Halt,
+    /// The catch after a push: the swing foot steps to the capture point (single support),
+    /// then the hip settles between the feet (both), ending at rest.
+    Catch,
 }
 
 impl PhaseKind {
@@ -204,6 +207,7 @@ impl PhaseKind {
             PhaseKind::Double => "double",
             PhaseKind::Stop => "stop",
             PhaseKind::Halt => "halt",
+            PhaseKind::Catch => "catch",
         }
     }
     /// The WalkState.msg PHASE_* constant.
@@ -215,6 +219,7 @@ impl PhaseKind {
             PhaseKind::Double => 3,
             PhaseKind::Stop => 4,
             PhaseKind::Halt => 5,
+            PhaseKind::Catch => 6,
         }
     }
 }

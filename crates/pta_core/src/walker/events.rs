@@ -1,6 +1,7 @@
 //! What a tick reports besides its status: the events of the tick and the running counters.
 
 use super::fall::FallCause;
+use super::push::{CatchStep, Push};
 use crate::frames::{Odom, Point2, Side, Sole, Support, Vector2};
 use crate::gait::trajectory::PhaseKind;
 
@@ -55,6 +56,13 @@ pub enum Event {
     },
     /// A fall is predicted: the walk halts.
     FallPredicted(FallCause),
+    /// A push is recognised (imu).
+    PushRecognised(Push),
+    /// The push's capture point is beyond the stance sole: the swing foot `side` steps there.
+    CatchStep {
+        side: Side,
+        step: CatchStep,
+    },
     SensorsLive(bool),
     ParamsApplied,
 }
@@ -89,4 +97,7 @@ pub struct Counters {
     pub footholds_kept: u64,
     /// Falls predicted (each halted the walk).
     pub falls_predicted: u64,
+    /// Pushes recognised from the imu, and those caught with a step.
+    pub pushes_recognised: u64,
+    pub catch_steps: u64,
 }

@@ -10,6 +10,9 @@
 //!   while without tipping.
 //!
 //! The prediction runs only while walking; the walker's answer is a halt (see `mode::halting`).
+//! During a catch (after a push, see `walker::capture`) the tilt is not extrapolated: the push
+//! tips the pelvis fast for a moment, and the catch step is the answer to that rate; only a
+//! tilt beyond `fall.tilt` halts it.
 
 use super::trunk::TrunkSample;
 use crate::config::FallParams;
@@ -50,13 +53,15 @@ pub struct FallMonitor {
 
 impl FallMonitor {
     /// The tick at `t`: `trunk`, the IMU's latest sample if live; `margin`, the measured ZMP's
-    /// margin if the sensors are live and loaded (the last tick's).
+    /// margin if the sensors are live and loaded (the last tick's); `catching`: a catch is
+    /// under way (the tilt is not extrapolated).
     pub fn check(
         &mut self,
         t: f64,
         p: &FallParams,
         trunk: Option<&TrunkSample>,
         margin: Option<f64>,
+        catching: bool,
     ) -> Option<FallCause> {
         if !p.enabled {
             self.edge_since = None;
@@ -70,7 +75,7 @@ impl FallMonitor {
         };
         if let Some(s) = trunk {
             let tilt = s.tilt();
-            let predicted = s.predicted_tilt(p.horizon);
+            let predicted = s.predicted_tilt(if catching { 0.0 } else { p.horizon });
             return (predicted > p.tilt).then_some(FallCause::Tilt { tilt, predicted });
         }
         match (at_edge, self.edge_since) {
@@ -103,23 +108,42 @@ mod tests {
     fn a_tilt_beyond_the_bound_now_or_ahead_predicts_a_fall() {
         let p = Params::built_in().fall;
         let mut m = FallMonitor::default();
-        assert_eq!(m.check(0.0, &p, Some(&pitched(0.2, 0.0)), None), None);
+        assert_eq!(
+            m.check(0.0, &p, Some(&pitched(0.2, 0.0)), None, false),
+            None
+        );
         // 0.45 rad tilting at 1 rad/s: 0.55 ahead at 0.1 s.
-        match m.check(0.0, &p, Some(&pitched(0.45, 1.0)), None) {
+        match m.check(0.0, &p, Some(&pitched(0.45, 1.0)), None, false) {
             Some(FallCause::Tilt { tilt, predicted }) => {
                 assert!((tilt - 0.45).abs() < 1e-9);
                 assert!(predicted > 0.53 && predicted < 0.56, "{predicted}");
             }
             other => panic!("{other:?}"),
         }
+        // During a catch only the tilt itself counts.
+        assert_eq!(
+            m.check(0.0, &p, Some(&pitched(0.45, 1.0)), None, true),
+            None
+        );
+        assert!(m
+            .check(0.0, &p, Some(&pitched(0.55, 0.0)), None, true)
+            .is_some());
         // The same tilt coming back up is no fall.
-        assert_eq!(m.check(0.0, &p, Some(&pitched(0.45, -1.0)), None), None);
-        assert!(m.check(0.0, &p, Some(&pitched(0.6, -1.0)), None).is_some());
+        assert_eq!(
+            m.check(0.0, &p, Some(&pitched(0.45, -1.0)), None, false),
+            None
+        );
+        assert!(m
+            .check(0.0, &p, Some(&pitched(0.6, -1.0)), None, false)
+            .is_some());
         let off = FallParams {
             enabled: false,
             ..p.clone()
         };
-        assert_eq!(m.check(0.0, &off, Some(&pitched(1.0, 0.0)), None), None);
+        assert_eq!(
+            m.check(0.0, &off, Some(&pitched(1.0, 0.0)), None, false),
+            None
+        );
     }
 
     #[test]
@@ -129,7 +153,10 @@ mod tests {
         // Off by default.
         assert_eq!(p.edge_time, 0.0);
         for i in 0..100 {
-            assert_eq!(m.check(f64::from(i) * 0.01, &p, None, Some(0.0)), None);
+            assert_eq!(
+                m.check(f64::from(i) * 0.01, &p, None, Some(0.0), false),
+                None
+            );
         }
         p.edge_time = 0.2;
         m.reset();
@@ -138,7 +165,7 @@ mod tests {
         while t < 1.0 {
             // Inside with margin until 0.3 s, then on the edge.
             let margin = if t < 0.3 { 0.01 } else { 0.001 };
-            if let Some(c) = m.check(t, &p, None, Some(margin)) {
+            if let Some(c) = m.check(t, &p, None, Some(margin), false) {
                 first.get_or_insert((t, c));
             }
             t += 0.01;
@@ -148,10 +175,10 @@ mod tests {
         assert!(matches!(c, FallCause::Edge { held, .. } if held >= 0.2));
         // Leaving the edge restarts the clock.
         m.reset();
-        assert_eq!(m.check(0.0, &p, None, Some(0.0)), None);
-        assert_eq!(m.check(0.15, &p, None, Some(0.02)), None);
-        assert_eq!(m.check(0.3, &p, None, Some(0.0)), None);
+        assert_eq!(m.check(0.0, &p, None, Some(0.0), false), None);
+        assert_eq!(m.check(0.15, &p, None, Some(0.02), false), None);
+        assert_eq!(m.check(0.3, &p, None, Some(0.0), false), None);
         // No measured ZMP (sensors not live) is no evidence.
-        assert_eq!(m.check(0.6, &p, None, None), None);
+        assert_eq!(m.check(0.6, &p, None, None, false), None);
     }
 }

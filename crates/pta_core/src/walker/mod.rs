@@ -23,6 +23,7 @@
 //!
 //! Every replacement of a phase starts from the position and velocity of what it replaces.
 
+pub(crate) mod capture;
 pub(crate) mod check;
 pub(crate) mod contact;
 pub(crate) mod context;
@@ -36,6 +37,7 @@ pub(crate) mod optimize;
 pub(crate) mod output;
 pub(crate) mod plan;
 pub(crate) mod planning;
+pub(crate) mod push;
 pub(crate) mod rate_limit;
 pub(crate) mod request;
 pub(crate) mod staging;
@@ -48,6 +50,7 @@ pub use contact::{Contact, PressureReject};
 pub use events::{Counters, Event, Touchdown};
 pub use fall::FallCause;
 pub use landing_bias::LandingBias;
+pub use push::{CatchStep, Push};
 pub use status::{Setpoint, Status};
 pub use trunk::{ImuReject, TrunkSample};
 
@@ -63,6 +66,7 @@ use mode::Mode;
 use optimize::StepReport;
 use output::{Setpoints, Sources};
 use plan::Planner;
+use push::PushMonitor;
 use request::Request;
 use staging::ParamStaging;
 use std::sync::Arc;
@@ -88,6 +92,9 @@ pub struct Walker {
     /// The pelvis's attitude from the optional IMU.
     trunk: Trunk,
     fall: FallMonitor,
+    push: PushMonitor,
+    /// The last push recognised.
+    last_push: Option<Push>,
     /// Why the walk was halted, until a zero command re-arms it.
     halted: Option<FallCause>,
 }
@@ -149,6 +156,8 @@ impl Walker {
             events: Vec::with_capacity(16),
             trunk: Trunk::default(),
             fall: FallMonitor::default(),
+            push: PushMonitor::default(),
+            last_push: None,
             halted: None,
             staging: ParamStaging::default(),
             params,
@@ -217,6 +226,7 @@ impl Walker {
         self.params.contact = new.contact.clone();
         self.params.feedback = new.feedback.clone();
         self.params.fall = new.fall.clone();
+        self.params.push = new.push.clone();
         self.setpoints
             .reserve(self.params.control.window_points as usize);
         self.staging.stage(new, &self.params);
@@ -296,6 +306,11 @@ impl Walker {
     /// IMU samples accepted and refused.
     pub fn imu_counts(&self) -> (u64, u64) {
         (self.trunk.accepted, self.trunk.rejected)
+    }
+
+    /// The last push recognised (imu), if any.
+    pub fn last_push(&self) -> Option<&Push> {
+        self.last_push.as_ref()
     }
 
     /// Why the walk was halted, if it was and has not been re-armed.
@@ -383,6 +398,7 @@ impl Walker {
             self.staging.apply(&mut self.params, &mut self.events);
         }
         self.predict_fall(t);
+        self.react_to_push(t);
         {
             let (mode, ctx, mut st) = self.parts(t);
             let m = std::mem::take(mode).start_if_asked(&ctx, &mut st);
@@ -419,7 +435,11 @@ impl Walker {
         let trunk = self.trunk.live(t, self.params.fall.imu_timeout);
         let margin = (self.contact.live() && self.status.zmp_measured.is_some())
             .then_some(self.status.margin);
-        let Some(cause) = self.fall.check(t, &self.params.fall, trunk, margin) else {
+        let catching = self.mode.is_catching();
+        let Some(cause) = self
+            .fall
+            .check(t, &self.params.fall, trunk, margin, catching)
+        else {
             return;
         };
         self.halted = Some(cause);
@@ -427,6 +447,43 @@ impl Walker {
         self.events.push(Event::FallPredicted(cause));
         let (mode, ctx, mut st) = self.parts(t);
         *mode = std::mem::take(mode).halt(&ctx, &mut st);
+    }
+
+    /// While walking: a push recognised (see [`push`]) is reported; while it lasts and the
+    /// swing foot is in the air, a capture point beyond the stance sole is caught with a step
+    /// (see [`capture`]), whose landing then follows the capture point.
+    fn react_to_push(&mut self, t: f64) {
+        let trunk = self.trunk.live(t, self.params.fall.imu_timeout).copied();
+        let recognised = self.push.check(&self.params.push, trunk.as_ref());
+        let Some(sample) = trunk.filter(|_| self.params.push.enabled) else {
+            return;
+        };
+        if self.mode.is_catching() {
+            let (mode, ctx, mut st) = self.parts(t);
+            mode.follow_catch(&ctx, &mut st, &Push::of(&sample));
+            return;
+        }
+        if self.mode.is_standing() || self.mode.is_halting() {
+            return;
+        }
+        if let Some(push) = recognised {
+            self.counters.pushes_recognised += 1;
+            self.last_push = Some(push);
+            self.events.push(Event::PushRecognised(push));
+        }
+        let Some(swing) = self.mode.swing_in_the_air().filter(|_| self.push.active()) else {
+            return;
+        };
+        let push = Push::of(&sample);
+        let (mode, ctx, mut st) = self.parts(t);
+        if !capture::needs_step(&ctx, &st, swing, &push) {
+            return;
+        }
+        let (next, step) = std::mem::take(mode).catch(&ctx, &mut st, swing, &push);
+        *mode = next;
+        self.counters.catch_steps += 1;
+        // Reported after the phase change it caused.
+        self.events.push(Event::CatchStep { side: swing, step });
     }
 
     /// The mode, the tick's context and the state the mode and the planner may change.
@@ -476,7 +533,11 @@ impl Walker {
                     let (_, ctx, mut st) = self.parts(t);
                     planning::plan_after_single(&ctx, &mut st, &last, &end, feet, stance);
                 }
-                PhaseKind::Stop | PhaseKind::Start | PhaseKind::Double | PhaseKind::Halt => {
+                PhaseKind::Stop
+                | PhaseKind::Start
+                | PhaseKind::Double
+                | PhaseKind::Halt
+                | PhaseKind::Catch => {
                     let (_, _, mut st) = self.parts(t);
                     planning::plan_stand(&mut st, &last, &end);
                 }

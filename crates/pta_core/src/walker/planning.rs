@@ -334,12 +334,19 @@ pub fn plan_halt(ctx: &TickContext, st: &mut TickState, cur: &Scheduled, local: 
         feet,
         load: [cur.phase.load_at(local), LOAD_EVEN],
     };
+    cut_current(st, local);
+    st.request.stop();
+    st.plan.timeline.push(Scheduled::new(cur.t0 + local, halt));
+}
+
+/// Ends the current phase `local` seconds into it and forgets all that was planned after it:
+/// the phases, the design kept for re-planning, the search under way, a re-placement's state.
+/// What a halt or a catch puts in their place is theirs.
+pub fn cut_current(st: &mut TickState, local: f64) {
     st.plan.timeline.current_mut().phase.duration = local;
     drop_lookahead(st);
     st.plan.replan = None;
     st.plan.search = None;
     st.plan.replacing = false;
     st.plan.foot_replacements = 0;
-    st.request.stop();
-    st.plan.timeline.push(Scheduled::new(cur.t0 + local, halt));
 }

@@ -1,6 +1,6 @@
 //! The pelvis's attitude from an optional IMU (orientation and gyro rate of the base link):
-//! how far it is tilted from upright and how fast the tilt grows. Only fall prediction reads
-//! it; the walk itself does not need it.
+//! how far it is tilted from upright, which way and how fast. Fall prediction and push
+//! recognition read it; the walk itself does not need it.
 
 use crate::frames::{Odom, Vector2};
 
@@ -27,6 +27,9 @@ pub struct TrunkSample {
     pub up_z: f64,
     /// The rate of `lean` [1/s], from the gyro.
     pub lean_rate: Vector2<Odom>,
+    /// The pelvis's forward (x) axis projected on the ground plane, of unit length, in the
+    /// same axes as `lean` (+x where the pelvis points straight down or up).
+    pub heading: Vector2<Odom>,
 }
 
 impl TrunkSample {
@@ -59,12 +62,37 @@ impl TrunkSample {
             2.0 * (y * z + s * x),
         ];
         let (a, b) = (w[1], -w[0]);
+        let h = c0[0].hypot(c0[1]);
+        let heading = if h > 1e-6 {
+            Vector2::new(c0[0] / h, c0[1] / h)
+        } else {
+            Vector2::new(1.0, 0.0)
+        };
         Ok(TrunkSample {
             at,
             lean: Vector2::new(up[0], up[1]),
             up_z: up[2],
             lean_rate: Vector2::new(a * c0[0] + b * c1[0], a * c0[1] + b * c1[1]),
+            heading,
         })
+    }
+
+    /// `v` (in the axes of `lean`) in the pelvis's heading frame: (forward, left). The walk
+    /// plans without turning, so these are the axes of its plan (odom up to the yaw the
+    /// robot has drifted).
+    fn in_heading(&self, v: Vector2<Odom>) -> Vector2<Odom> {
+        let (h, v) = (self.heading.coords, v.coords);
+        Vector2::new(h.x * v.x + h.y * v.y, -h.y * v.x + h.x * v.y)
+    }
+
+    /// Which way and how far the pelvis leans, in its heading frame (sine of the tilt).
+    pub fn heading_lean(&self) -> Vector2<Odom> {
+        self.in_heading(self.lean)
+    }
+
+    /// The rate of [`TrunkSample::heading_lean`] [1/s] (the heading's own turning left out).
+    pub fn heading_lean_rate(&self) -> Vector2<Odom> {
+        self.in_heading(self.lean_rate)
     }
 
     /// The tilt from upright [rad].
@@ -170,6 +198,29 @@ mod tests {
         let ahead = s0.predicted_tilt(0.1);
         let expect = (s0.lean.coords + 0.1 * s0.lean_rate.coords).norm().asin();
         assert!((ahead - expect.max(s0.tilt())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_lean_in_the_heading_frame_does_not_depend_on_the_yaw() {
+        // Pitched forward 0.2 (about the body's y) and rolled left 0.1, leaning at 0.5 / s
+        // forward; whatever the yaw, forward is +x and the roll to the left is +y... of the
+        // pelvis's own heading.
+        for yaw in [0.0, 0.7, -2.5, 3.1] {
+            let q = mul(
+                q_axis([0.0, 0.0, 1.0], yaw),
+                mul(q_axis([0.0, 1.0, 0.0], 0.2), q_axis([1.0, 0.0, 0.0], -0.1)),
+            );
+            let s = TrunkSample::new(0.0, q, [0.0, 0.5, 0.0]).unwrap();
+            let (lean, rate) = (s.heading_lean(), s.heading_lean_rate());
+            assert!((s.heading.coords.norm() - 1.0).abs() < 1e-12);
+            assert!(lean.x() > 0.19 && lean.x() < 0.2, "{yaw}: {lean:?}");
+            assert!(lean.y() > 0.09 && lean.y() < 0.1, "{yaw}: {lean:?}");
+            assert!(
+                (rate.x() - 0.5 * 0.2f64.cos()).abs() < 0.02,
+                "{yaw}: {rate:?}"
+            );
+            assert!(rate.y().abs() < 0.01, "{yaw}: {rate:?}");
+        }
     }
 
     fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {

@@ -9,6 +9,7 @@
 //! SingleSupport ──(no contact at the planned end)──> LateDescent ──(touchdown, no ground)──> SwingEnded
 //! SwingEnded ──(the phase ends)──> DoubleSupport (judging the landed foot's foothold) | Stopping
 //! any mode but Standing ──(a fall predicted)──> Halting ──> Standing (halted)
+//! SingleSupport | LateDescent ──(a push recognised)──> Catching ──> Standing (walk goes on)
 //! DoubleSupport ──(foothold rejected: re-place the foot)──> DoubleSupport (weight back)
 //!               ──> SingleSupport (the re-placement) ──> ...
 //! ```
@@ -16,6 +17,7 @@
 //! New behaviours (re-placing a foot, a catch step, a safe stop) are new variants here with
 //! their own file, entered and left by transitions like these, not new flags.
 
+mod catching;
 mod double_support;
 mod halting;
 mod late_descent;
@@ -26,6 +28,7 @@ mod stopping;
 mod swing;
 mod swing_ended;
 
+pub use catching::Catching;
 pub use double_support::DoubleSupport;
 use double_support::Judged;
 pub use halting::Halting;
@@ -41,8 +44,9 @@ pub use swing_ended::SwingEnded;
 
 use super::context::{TickContext, TickState};
 use super::events::{Event, Touchdown};
+use super::push::{CatchStep, Push};
 use super::timeline::{Scheduled, MAX_PHASES};
-use crate::frames::Support;
+use crate::frames::{Side, Support};
 use crate::gait::trajectory::PhaseKind;
 
 /// The walk's mode.
@@ -69,6 +73,8 @@ pub enum Mode {
     Stopping(Stopping),
     /// A fall is predicted: feet down, hip lowered, weight onto both feet; a stand follows.
     Halting(Halting),
+    /// A push was recognised in single support: a catch step, the hip settles; a stand follows.
+    Catching(Catching),
 }
 
 impl Default for Mode {
@@ -147,6 +153,7 @@ impl Mode {
             (PhaseKind::Double, _) => Mode::DoubleSupport(DoubleSupport::default()),
             (PhaseKind::Stop, _) => Mode::Stopping(Stopping),
             (PhaseKind::Halt, _) => Mode::Halting(Halting),
+            (PhaseKind::Catch, _) => Mode::Catching(Catching::default()),
             (PhaseKind::Single, Support::Single(stance)) => {
                 Mode::SingleSupport(SingleSupport::new(stance.other(), s.phase.duration))
             }
@@ -181,6 +188,7 @@ impl Mode {
             Mode::SwingEnded(_) => "swing_ended",
             Mode::Stopping(_) => "stopping",
             Mode::Halting(_) => "halting",
+            Mode::Catching(_) => "catching",
         }
     }
 
@@ -195,14 +203,50 @@ impl Mode {
     pub(super) fn halt(self, ctx: &TickContext, st: &mut TickState) -> Mode {
         let cur = *st.plan.timeline.current();
         super::planning::plan_halt(ctx, st, &cur, ctx.t - cur.t0);
-        st.plan.timeline.pop_front();
-        let next = *st.plan.timeline.current();
-        st.events.push(Event::PhaseStarted {
-            kind: next.phase.kind,
-            support: next.phase.support,
-            step: next.phase.step,
-        });
+        enter_next_phase(st);
         Mode::Halting(Halting)
+    }
+
+    pub fn is_catching(&self) -> bool {
+        matches!(self, Mode::Catching(_))
+    }
+
+    /// The swing foot of a single support whose foot is still in the air (a catch step can
+    /// take it elsewhere).
+    pub fn swing_in_the_air(&self) -> Option<Side> {
+        match self {
+            Mode::SingleSupport(s) => Some(s.swing()),
+            Mode::LateDescent(d) => Some(d.swing()),
+            _ => None,
+        }
+    }
+
+    /// A push is recognised at `ctx.t` while the foot `swing` is in the air: the catch step
+    /// (see [`plan_catch`]) replaces the rest of the single support.
+    ///
+    /// [`plan_catch`]: super::capture::plan_catch
+    pub(super) fn catch(
+        self,
+        ctx: &TickContext,
+        st: &mut TickState,
+        swing: Side,
+        push: &Push,
+    ) -> (Mode, CatchStep) {
+        let cur = *st.plan.timeline.current();
+        let catch = super::capture::plan_catch(ctx, st, &cur, ctx.t - cur.t0, swing, push);
+        enter_next_phase(st);
+        let step = catch.step;
+        (Mode::Catching(Catching { step: Some(catch) }), step)
+    }
+
+    /// During a catch step: its landing follows the capture point of `push` (the IMU's latest
+    /// sample; see [`follow_catch`]).
+    ///
+    /// [`follow_catch`]: super::capture::follow_catch
+    pub(super) fn follow_catch(&mut self, ctx: &TickContext, st: &mut TickState, push: &Push) {
+        if let Mode::Catching(Catching { step: Some(c) }) = self {
+            *c = super::capture::follow_catch(ctx, st, *c, push);
+        }
     }
 
     /// Starts a walk from a stand if one is requested (only the standing mode has anything to
@@ -310,4 +354,16 @@ impl Mode {
             _ => Mode::of(&next),
         }
     }
+}
+
+/// The current phase (cut short by a halt or a catch) gives way to the next one, which is
+/// reported as begun.
+fn enter_next_phase(st: &mut TickState) {
+    st.plan.timeline.pop_front();
+    let next = *st.plan.timeline.current();
+    st.events.push(Event::PhaseStarted {
+        kind: next.phase.kind,
+        support: next.phase.support,
+        step: next.phase.step,
+    });
 }
