@@ -92,7 +92,8 @@ def row(seed: int, rep: dict | None, code: int, wall: float, err: str | None) ->
          "zmp_inside_fraction": rep.get("zmp_inside_fraction"),
          "sim_time_s": rep.get("sim_time_s"), "wall_s": wall,
          "stopped_reason": rep.get("stopped_reason"), "error": rep.get("error"),
-         "halted_at_s": (rep.get("node") or {}).get("halted_at_s")}
+         "halted_at_s": (rep.get("node") or {}).get("halted_at_s"),
+         "catch_at_s": (rep.get("node") or {}).get("catch_at_s") or []}
     if rep.get("pushes"):
         r["pushes"] = [{k: p.get(k) for k in ("impulse_ns", "direction", "direction_deg",
                                                "t_after_settle_s", "support", "stance_side",
@@ -154,6 +155,9 @@ def summarise(rows: list[dict]) -> dict:
         "lead_time_s": {"median": statistics.median(lead) if lead else None,
                         "min": min(lead) if lead else None},
         "halts_without_fall": sum(1 for r in halted if r["ending"] != "fell")}
+    caught = [r for r in done if r.get("catch_at_s")]
+    s["catch_steps"] = {"runs": len(caught), "steps": sum(len(r["catch_at_s"]) for r in caught),
+                        "runs_fell": sum(1 for r in caught if r["ending"] == "fell")}
     pushes = [(p, r) for r in done for p in r.get("pushes", []) if p.get("applied")]
     if pushes:
         by = {}
@@ -201,6 +205,10 @@ def table(family: str, s: dict, wall: float) -> str:
         lines.append(f"  fall prediction: {fp['predicted']} of {fp['falls']} falls halted before "
                      f"(lead median {f(lt['median'], '.2f')} s, min {f(lt['min'], '.2f')} s); "
                      f"{fp['halts_without_fall']} halts in runs that did not fall")
+    cs = s.get("catch_steps")
+    if cs and cs["runs"]:
+        lines.append(f"  catch steps (a push caught with a step): {cs['steps']} in {cs['runs']} runs, "
+                     f"{cs['runs_fell']} of those runs fell")
     if "push_survival" in s:
         lines.append("  push survival (no fall):")
         for k, v in sorted(s["push_survival"].items()):

@@ -2,6 +2,8 @@
 """Markdown tables of run_batch summaries (the README's "Robustness batches" figures):
 
   robustness_table.py docs/robustness/before/*.json [--plot push_survival.png]
+  robustness_table.py docs/robustness/push_catch/push-*.json --plot after.png \
+      --before docs/robustness/before/push-*.json     (before dashed, after solid)
 
 Terrain / model-error summaries give one row each (success rate with n, endings, medians and
 maxima of the ground truth); push summaries (label push-DIRECTION-IMPULSE) give the survival
@@ -25,6 +27,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("summaries", nargs="+")
     ap.add_argument("--plot")
+    ap.add_argument("--before", nargs="+", default=[],
+                    help="push summaries of an earlier walker, drawn dashed in --plot")
     args = ap.parse_args(argv)
     fams, pushes = [], {}
     for p in args.summaries:
@@ -35,6 +39,11 @@ def main(argv=None) -> int:
             pushes.setdefault(direction, {})[float(level)] = d
         else:
             fams.append(d)
+    before = {}
+    for p in args.before:
+        d = json.loads(Path(p).read_text())
+        _, direction, level = d["label"].split("-")
+        before.setdefault(direction, {})[float(level)] = d
     if fams:
         print("| family | n | crossed | fell | stalled | stopped short | true steps: median (min) | "
               "fall time: median (min), s | crossed runs: peak tilt median (max), deg | "
@@ -91,16 +100,27 @@ def main(argv=None) -> int:
             matplotlib.use("Agg")
             import matplotlib.pyplot as plt
             fig, ax = plt.subplots(figsize=(5.5, 3.6), dpi=110)
-            for direction, v in sorted(pushes.items()):
+
+            def curve(v):
                 xs = sorted(v)
                 ys = [100 * v[x]["summary"]["push_survival"]["all"]["rate"] for x in xs]
                 ns = [v[x]["summary"]["push_survival"]["all"]["n"] for x in xs]
-                ax.plot(xs, ys, marker="o", label=f"{direction} (n = {min(ns)}-{max(ns)} per point)")
+                return xs, ys, ns
+            for i, (direction, v) in enumerate(sorted(pushes.items())):
+                xs, ys, ns = curve(v)
+                color = f"C{i}"
+                ax.plot(xs, ys, marker="o", color=color,
+                        label=f"{direction} (n = {min(ns)}-{max(ns)} per point)")
+                if direction in before:
+                    bx, by, _ = curve(before[direction])
+                    ax.plot(bx, by, marker="x", linestyle="--", color=color, alpha=0.6,
+                            label=f"{direction}, before")
             ax.set_xlabel("impulse on base_link over 0.1 s, N s")
             ax.set_ylabel("survived (no fall), %")
             ax.set_ylim(-5, 105)
             ax.grid(alpha=0.3)
-            ax.set_title("push at a uniformly random time over steps 2-3, flat, before", fontsize=9)
+            ax.set_title("flat, a push at a uniformly random time over steps 2-3"
+                         + ("\nafter (solid), before (dashed)" if before else ", before"), fontsize=8)
             ax.legend(fontsize=7)
             fig.tight_layout()
             fig.savefig(args.plot)

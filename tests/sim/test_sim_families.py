@@ -114,3 +114,27 @@ def test_a_push_that_topples_the_robot_is_predicted_and_the_walk_halted():
     push_t = rep["pushes"][0]["t_after_settle_s"] + rep["protocol"]["settle_s"]
     assert push_t < halted < rep["fall_time_s"], (push_t, halted, rep["fall_time_s"])
     assert rep["node"]["final_phase"] in ("halt", "stand")
+
+
+def test_a_push_in_single_support_is_caught_with_a_step_and_without_the_catch_it_falls():
+    """A 0.8 N s push forward 0.83 s into a single support (seed 4 of flat-push-forward; the
+    issue's level for this direction): the node recognises it from the simulated IMU and
+    steps to the capture point; the simulator's truth has the robot walk on without a fall.
+    The control: the same world and push with push.enabled false falls (as every node before
+    the catch step did)."""
+    REPORTS.mkdir(parents=True, exist_ok=True)
+    sets = ["run.duration_s=12"]
+    rep = _run("flat-push-forward", 4, sets, REPORTS / "push-caught-s4.json")
+    p = rep["pushes"][0]
+    assert rep["completed"] and p["applied"] and p["support"].startswith("single")
+    push_t = p["t_after_settle_s"] + rep["protocol"]["settle_s"]
+    catches = rep["node"]["catch_at_s"]
+    assert catches and push_t < catches[0] < push_t + 0.1, (push_t, catches)
+    assert not rep["fell"], rep["fall_reason"]
+    assert rep["node"]["halted_at_s"] is None
+    assert rep["truth"]["steps"] >= 4, rep["truth"]["steps"]
+    off = _run("flat-push-forward", 4, sets + ["node_parameters={push.enabled: false}"],
+               REPORTS / "push-not-caught-s4.json")
+    assert off["node_parameters"].get("push.enabled") is False, off["node_parameters"]
+    assert off["node"]["catch_at_s"] == []
+    assert off["fell"] and off["truth"]["ending"] == "fell", off["truth"]["ending"]

@@ -620,6 +620,9 @@ class LockstepRun:
             "final_phase": log[-1]["phase_name"],
             # the node halted the walk (a fall predicted): the first such state's time
             "halted_at_s": next((s["t"] for s in log if s["phase_name"] == "halt"), None),
+            # the node caught a push with a step: when each catch began
+            "catch_at_s": [s["t"] for prev, s in zip(log, log[1:])
+                           if s["phase_name"] == "catch" and prev["phase_name"] != "catch"],
             "phase_ticks": phases,
             "touchdowns_detected": len(touchdowns),
             "touchdowns": touchdowns,
