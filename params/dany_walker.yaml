@@ -110,7 +110,7 @@ pta_walker:
       imu_timeout: 0.1              # s
     push:                           # push recognition (imu) and the catch step
       enabled: true
-      lean_rate: 0.6                # 1/s: the pelvis's lean rate (gyro) that marks a push
+      lean_rate: 0.9                # 1/s: the pelvis's lean rate (gyro) that marks a push
       step_time: 0.3                # s: swing foot onto the ground at the capture point
       margin: 0.02                  # m beyond the capture point
       settle_time: 0.5              # s: hip between the feet after the catch

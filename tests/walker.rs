@@ -1315,9 +1315,12 @@ fn a_push_in_single_support_is_caught_with_a_step_c1_within_the_limits_and_the_w
         "{landed:?} vs {planned:?}"
     );
     assert_eq!(feet[stance.index()].p, stance_at);
-    // From the stand after the catch the walk goes on (the catch is no commanded step).
-    let events = run(&mut w, Some(&sim), t, t + 20.0);
-    assert!(w.counters().steps > steps + 1, "{events:?}");
+    // From the stand after the catch the walk goes on: the catch is no commanded step, the
+    // single support it cut is walked again; all 5 commanded steps, 6 single supports begun.
+    let events = run(&mut w, Some(&sim), t, t + 25.0);
+    assert!(steps < 5);
+    assert_eq!(w.counters().steps, 6, "{events:?}");
+    assert_eq!(w.status().phase, PhaseKind::Stand);
     assert_eq!(w.counters().catch_steps, 1);
 }
 
@@ -1325,7 +1328,7 @@ fn a_push_in_single_support_is_caught_with_a_step_c1_within_the_limits_and_the_w
 fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
     let (model, mut p) = setup();
     walking(&mut p, 4);
-    for (rate, catch) in [(0.3, false), (0.8, false)] {
+    for (rate, catch) in [(0.3, false), (1.2, false)] {
         let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
         let sim = Sim::flat();
         let mut t = walk_to_second_swing(&mut w, &sim);
@@ -1333,7 +1336,7 @@ fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
         while t < end {
             t += DT;
             sim.feed(&mut w, t);
-            // Leaning 0.8 / s with the hip 0.2 m up: the capture point 2.3 cm ahead, over the
+            // Leaning 1.2 / s with the hip 0.2 m up: the capture point 3.4 cm ahead, over the
             // stance sole (5 cm to its toe); 0.3 / s is the walk's own kind of sway.
             w.accept_imu(t, pitched(0.0), [0.0, rate, 0.0])
                 .expect("imu");
@@ -1343,7 +1346,7 @@ fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
         run(&mut w, Some(&sim), t, t + 15.0);
         assert_eq!(
             w.counters().pushes_recognised,
-            u64::from(rate > 0.6),
+            u64::from(rate > 0.9),
             "{rate}"
         );
         assert_eq!(w.counters().catch_steps > 0, catch);

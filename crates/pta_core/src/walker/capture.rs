@@ -128,7 +128,8 @@ pub fn needs_step(ctx: &TickContext, st: &TickState, swing: Side, push: &Push) -
 
 /// Catches the push `push` `local` seconds into the single support `cur` whose swing foot is
 /// `swing`: the phase ends now, nothing planned after it stays, and the catch step and its
-/// double support follow (see the module's docs). The walk request stays as it was.
+/// double support follow (see the module's docs). The walk request stays as it was, the cut
+/// step given back to it.
 pub fn plan_catch(
     ctx: &TickContext,
     st: &mut TickState,
@@ -192,6 +193,8 @@ pub fn plan_catch(
     let landed = Point3::new(to.x(), to.y(), ground);
     let settle = settle_phase(ctx, cur.phase.step, stance, sp, landed, &hip.end());
     cut_current(st, local);
+    // The step it cut is walked again after the catch: the catch is no commanded step.
+    st.request.give_back(1);
     st.plan.landing_bias.forget(swing);
     let t0 = cur.t0 + local;
     st.plan.timeline.push(Scheduled::new(t0, step));

@@ -2,7 +2,10 @@
 //!
 //! The walk keeps the pelvis upright: on the bundled robot in the simulator its lean rate
 //! stays below 0.1 / s on flat ground (a touchdown's jolt included), while a 0.8 N s push over
-//! 0.1 s tips it at 1-2 / s within 50 ms. A rate beyond `push.lean_rate` (0.6 / s) is a push;
+//! 0.1 s tips it at 1-2 / s within 50 ms. Uneven ground can tip it as fast (stepping down off
+//! a block's edge in `paper-exp2`: up to 3.7 / s), which is why the walker catches only while
+//! the swing foot is on its planned path, not while it searches lower ground. A rate beyond
+//! `push.lean_rate` (0.9 / s) is a push;
 //! the next one is recognised once the rate has fallen below half of that. Only with a live IMU:
 //! the soles alone cannot tell a push from a step onto uneven ground (both move the CoP to an
 //! edge and load a swing foot early).

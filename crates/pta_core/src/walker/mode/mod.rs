@@ -9,7 +9,7 @@
 //! SingleSupport ──(no contact at the planned end)──> LateDescent ──(touchdown, no ground)──> SwingEnded
 //! SwingEnded ──(the phase ends)──> DoubleSupport (judging the landed foot's foothold) | Stopping
 //! any mode but Standing ──(a fall predicted)──> Halting ──> Standing (halted)
-//! SingleSupport | LateDescent ──(a push recognised)──> Catching ──> Standing (walk goes on)
+//! SingleSupport ──(a push recognised, the capture point beyond the sole)──> Catching ──> Standing (walk goes on)
 //! DoubleSupport ──(foothold rejected: re-place the foot)──> DoubleSupport (weight back)
 //!               ──> SingleSupport (the re-placement) ──> ...
 //! ```
@@ -211,12 +211,12 @@ impl Mode {
         matches!(self, Mode::Catching(_))
     }
 
-    /// The swing foot of a single support whose foot is still in the air (a catch step can
-    /// take it elsewhere).
+    /// The swing foot of a single support whose foot is still in the air on its planned path
+    /// (a catch step can take it elsewhere). Not while it searches lower ground: stepping down
+    /// off an edge tips the robot too, and that is terrain, whose search goes on.
     pub fn swing_in_the_air(&self) -> Option<Side> {
         match self {
             Mode::SingleSupport(s) => Some(s.swing()),
-            Mode::LateDescent(d) => Some(d.swing()),
             _ => None,
         }
     }
