@@ -6,10 +6,13 @@
 //! sole's edge, and the IMU shows that as the pelvis's lean and lean rate. With the hip `h`
 //! above the stance sole, the CoM sits about `h · lean` beyond where the plan has it and moves
 //! at `h · lean_rate`; the pendulum's capture point is `v / ω` beyond it, `ω = sqrt(g / h)`.
-//! The swing foot goes there (and `push.margin` further), within the command's step bounds and
-//! never across the stance foot, in `push.step_time`: C1 from its present motion to rest on
-//! the ground its step was planned on, lifted to half the swing height on the way so that it
-//! does not scuff. A tilted robot meets the ground before the foot's command does; the command
+//! A step is taken when the push alone moves the capture point forward or back beyond the
+//! stance sole (sideways the swing foot cannot cross the stance foot, and toward the swing side
+//! the planned landing survived the pushes measured). The swing foot goes to its planned
+//! landing moved forward or back as far as the capture point (and `push.margin`) asks, within
+//! `command.max_step_length` of the stance foot, in `push.step_time`: C1 from its present
+//! motion to rest on the ground its step was planned on, lifted to half the swing height on the
+//! way so that it does not scuff; while the push still grows the landing follows it. A tilted robot meets the ground before the foot's command does; the command
 //! goes on down to the planned ground, which stands the robot back up. The hip comes to rest
 //! where its motion carries it, then a double support moves it between the feet, at rest.
 //! A stand follows, from which a walk still requested goes on.
