@@ -17,31 +17,12 @@
 
 mod common;
 
-use common::setup;
+use common::{setup, steady_start as start};
 use criterion::{criterion_group, criterion_main, Criterion};
 use pta_core::planner::StepDesign;
-use pta_core::{planner, Cubic, Generator, Motion, PhaseKind, Side, StepCommand, StepStart};
-use pta_core::{Params, Phase, Point3, Traj3, Vector};
+use pta_core::{planner, Cubic, Generator, StepCommand, StepStart};
+use pta_core::{Params, Phase};
 use std::hint::black_box;
-
-/// A steady-state step's start (after a first step, left foot ahead).
-fn start(p: &Params) -> StepStart {
-    StepStart {
-        hip: Motion {
-            p: Point3::new(0.0, -0.075, p.gait.hip_height),
-            v: Vector::new(0.015, 0.0, 0.0),
-            a: Default::default(),
-        },
-        feet: [
-            Traj3::hold(Point3::new(0.1, 0.056, 0.0)),
-            Traj3::hold(Point3::new(0.0, -0.056, 0.0)),
-        ],
-        kind: PhaseKind::Double,
-        stance: Side::Left,
-        step: 2,
-        landing_bias: 0.0,
-    }
-}
 
 fn hip_pieces(phases: &[&Phase]) -> usize {
     phases

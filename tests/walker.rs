@@ -1328,7 +1328,7 @@ fn a_push_in_single_support_is_caught_with_a_step_c1_within_the_limits_and_the_w
 fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
     let (model, mut p) = setup();
     walking(&mut p, 4);
-    for (rate, catch) in [(0.3, false), (1.2, false)] {
+    for rate in [0.3, 1.2] {
         let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
         let sim = Sim::flat();
         let mut t = walk_to_second_swing(&mut w, &sim);
@@ -1349,7 +1349,7 @@ fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
             u64::from(rate > 0.9),
             "{rate}"
         );
-        assert_eq!(w.counters().catch_steps > 0, catch);
+        assert_eq!(w.counters().catch_steps, 0, "{rate}");
         assert_eq!(w.counters().steps, 4);
         assert_eq!(w.status().phase, PhaseKind::Stand);
     }

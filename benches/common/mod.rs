@@ -19,28 +19,32 @@ pub fn setup() -> (Arc<RobotModel>, Params) {
     )
 }
 
+/// A steady-state step's start (after a first step, left foot ahead).
+pub fn steady_start(p: &Params) -> StepStart {
+    StepStart {
+        hip: Motion {
+            p: pta_core::Point3::new(0.0, -0.075, p.gait.hip_height),
+            v: pta_core::Vector::new(0.015, 0.0, 0.0),
+            a: Default::default(),
+        },
+        feet: [
+            Traj3::hold(pta_core::Point3::new(0.1, 0.056, 0.0)),
+            Traj3::hold(pta_core::Point3::new(0.0, -0.056, 0.0)),
+        ],
+        kind: PhaseKind::Double,
+        stance: Side::Left,
+        step: 2,
+        landing_bias: 0.0,
+    }
+}
+
 /// A steady-state step (double support + single support) planned by the optimiser.
 pub fn steady_step(model: &RobotModel, p: &Params) -> (Phase, Phase) {
     let cmd = StepCommand {
         length: p.gait.step_length,
         lateral: 0.0,
     };
-    let feet = [
-        pta_core::Point3::new(0.1, 0.056, 0.0),
-        pta_core::Point3::new(0.0, -0.056, 0.0),
-    ];
-    let start = StepStart {
-        hip: Motion {
-            p: pta_core::Point3::new(0.0, -0.075, p.gait.hip_height),
-            v: pta_core::Vector::new(0.015, 0.0, 0.0),
-            a: Default::default(),
-        },
-        feet: [Traj3::hold(feet[0]), Traj3::hold(feet[1])],
-        kind: PhaseKind::Double,
-        stance: Side::Left,
-        step: 2,
-        landing_bias: 0.0,
-    };
+    let start = steady_start(p);
     let mut kin = Kinematics::for_dynamics(model);
     let report = optimise(
         model,

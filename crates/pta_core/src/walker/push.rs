@@ -5,7 +5,9 @@
 //! 0.1 s tips it at 1-2 / s within 50 ms. Uneven ground can tip it as fast (stepping down off
 //! a block's edge in `paper-exp2`: up to 3.7 / s), which is why the walker catches only while
 //! the swing foot is on its planned path, not while it searches lower ground. A rate beyond
-//! `push.lean_rate` (0.9 / s) is a push;
+//! `push.lean_rate` (0.9 / s) is a push (those rates are the pelvis orientation of
+//! `tests/sim/run_scenario flat-push-forward --seed 4 --trace F.npz` and of `paper-exp2`,
+//! differentiated: the trace's `qpos[:, 3:7]`);
 //! the next one is recognised once the rate has fallen below half of that. Only with a live IMU:
 //! the soles alone cannot tell a push from a step onto uneven ground (both move the CoP to an
 //! edge and load a swing foot early).
