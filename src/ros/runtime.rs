@@ -106,7 +106,7 @@ pub struct RuntimeConfig {
     /// Most samples taken from one input per tick.
     pub max_samples_per_tick: usize,
     /// On sim time, how long (wall time) a tick may wait for the foot pressure stamped at the
-    /// tick's time, once pressure is arriving: a simulator that publishes the sensors of an
+    /// tick's time, once pressure is arriving (and on the first tick for the first sample): a simulator that publishes the sensors of an
     /// instant before advancing `/clock` to it then gets a deterministic lockstep even when
     /// DDS delivers the clock first.
     pub sim_input_wait: Duration,
@@ -195,6 +195,9 @@ pub struct Runtime {
     wake: Option<InputWake>,
     /// Inputs were taken since the last tick: the next take adds to them.
     batch_open: bool,
+    /// On sim time, the first tick also waits for the soles' first samples (see
+    /// `sync_sim_inputs`).
+    sim_first_wait: bool,
     /// Ticks run out of the fixed-rate cycle, on a sample that changed the contact state.
     event_ticks: u64,
     last_index: u64,
@@ -365,6 +368,7 @@ impl Runtime {
             name_watch,
             wake,
             batch_open: false,
+            sim_first_wait: true,
             event_ticks: 0,
             last_index: 0,
         })
@@ -778,24 +782,32 @@ impl Runtime {
                 .as_ref()
                 .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
         };
-        let deadline = Instant::now() + self.cfg.sim_input_wait;
-        let i = &self.inputs;
-        let mut waiting = behind(&i.foot_left)
-            || behind(&i.foot_right)
-            || behind_w(&i.wrench_left)
-            || behind_w(&i.wrench_right)
-            || behind_j(&i.joint_states)
-            || behind_i(&i.imu);
-        while waiting && Instant::now() < deadline {
-            std::thread::sleep(Duration::from_micros(100));
-            self.take_inputs(now, Duration::ZERO, false, true);
-            let i = &self.inputs;
-            waiting = behind(&i.foot_left)
+        // The first tick on sim time also waits for the soles' first samples: a simulator
+        // that publishes them just before its first `/clock` would otherwise see that tick
+        // run open loop whenever DDS delivers the clock first (once, bounded by the wait).
+        let first = std::mem::take(&mut self.sim_first_wait);
+        let wrench = self.cfg.wrench_input;
+        let unseen = |i: &Inputs| {
+            first
+                && if wrench {
+                    i.wrench_left.msg.is_none() || i.wrench_right.msg.is_none()
+                } else {
+                    i.foot_left.msg.is_none() || i.foot_right.msg.is_none()
+                }
+        };
+        let waiting = |i: &Inputs| {
+            unseen(i)
+                || behind(&i.foot_left)
                 || behind(&i.foot_right)
                 || behind_w(&i.wrench_left)
                 || behind_w(&i.wrench_right)
                 || behind_j(&i.joint_states)
-                || behind_i(&i.imu);
+                || behind_i(&i.imu)
+        };
+        let deadline = Instant::now() + self.cfg.sim_input_wait;
+        while waiting(&self.inputs) && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_micros(100));
+            self.take_inputs(now, Duration::ZERO, false, true);
         }
     }
 
@@ -812,6 +824,7 @@ impl Runtime {
                 let on = matches!(value, ParamValue::Bool(true));
                 self.node.clock().set_use_sim_time(on);
                 if on {
+                    self.sim_first_wait = true;
                     if let Err(e) = self.node.subscribe_clock() {
                         self.node
                             .logger()
