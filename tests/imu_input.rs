@@ -150,6 +150,8 @@ fn bad_imu_samples_are_dropped_and_counted_with_a_reason() {
     );
     let d = r.walker_diag();
     assert_eq!(value(&d, "accepted_imu"), "2");
+    // Two samples a tick apart, both still: no bias learnt yet (it takes 50 ms of them).
+    assert_eq!(value(&d, "imu_gyro_bias_radps"), "0.000 0.000 0.000");
     assert_eq!(
         value(&d, "trunk_tilt_deg"),
         format!("{:.2}", 0.1f64.to_degrees())

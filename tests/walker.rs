@@ -1379,6 +1379,39 @@ fn without_an_imu_or_with_push_off_no_push_is_recognised() {
 }
 
 #[test]
+fn a_biased_gyro_is_learnt_standing_and_the_walk_then_sees_no_push() {
+    // The gyro reads 2 rad/s about y on a pelvis that stays upright (the orientation says
+    // so): a push at first, none once the bias is learnt, and the walk catches nothing.
+    let (model, p) = setup();
+    let period = p.step_period();
+    let sim = Sim::flat();
+    let mut w = Walker::new(model, p, 0.0).expect("walker");
+    let mut t = 0.0;
+    let step = |w: &mut Walker, t: &mut f64| {
+        sim.feed(w, *t);
+        w.accept_imu(*t, pitched(0.0), [0.0, 2.0, 0.0])
+            .expect("imu");
+        w.tick(*t);
+        *t += DT;
+    };
+    while t < 12.0 {
+        step(&mut w, &mut t);
+    }
+    let b = w.gyro_bias();
+    assert!((b[1] - 2.0).abs() < 0.01 && b[0].abs() < 1e-9, "{b:?}");
+    let standing = w.counters().pushes_recognised;
+    assert!(standing <= 1, "{standing}");
+    w.set_command(0.1 / period, 0.0);
+    while w.counters().steps < 3 {
+        step(&mut w, &mut t);
+        assert!(t < 30.0, "3 steps by 30 s");
+    }
+    assert_eq!(w.counters().pushes_recognised, standing);
+    assert_eq!(w.counters().catch_steps, 0);
+    assert_eq!(w.counters().falls_predicted, 0);
+}
+
+#[test]
 fn generator_changes_only_while_standing() {
     let (model, p) = setup();
     let period = p.step_period();

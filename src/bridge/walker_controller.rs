@@ -768,6 +768,10 @@ impl Controller for WalkerController {
             KeyValue::new("rejected_joint_states", self.rejected_joint_states),
             KeyValue::new("rejected_imu", self.rejected_imu),
             KeyValue::new("accepted_imu", imu_accepted),
+            KeyValue::new("imu_gyro_bias_radps", {
+                let b = w.gyro_bias();
+                format!("{:.3} {:.3} {:.3}", b[0], b[1], b[2])
+            }),
             KeyValue::new(
                 "trunk_tilt_deg",
                 s.tilt

@@ -308,6 +308,12 @@ impl Walker {
         (self.trunk.accepted, self.trunk.rejected)
     }
 
+    /// The gyro's bias as estimated from the IMU's orientation [rad/s, base link axes],
+    /// taken off every rate the walker reads (zero before any IMU sample).
+    pub fn gyro_bias(&self) -> [f64; 3] {
+        self.trunk.gyro_bias.get()
+    }
+
     /// The last push recognised (imu), if any.
     pub fn last_push(&self) -> Option<&Push> {
         self.last_push.as_ref()

@@ -113,10 +113,108 @@ impl TrunkSample {
     }
 }
 
-/// The trunk as the IMU last showed it.
+/// The gyro's bias, from the IMU's own orientation: over each interval of at least
+/// `GyroBias::BASELINE` the orientation turns by what the gyro's mean rate says, unless the
+/// gyro is biased; the difference, averaged over `GyroBias::TIME`, is its bias, taken off every
+/// rate the walker uses. An IMU's orientation keeps its pitch and roll from the accelerometer,
+/// so it does not drift with the gyro's bias; a consumer MEMS gyro's bias wanders with
+/// temperature, by far more than a start-up calibration leaves (a push is recognised at
+/// 0.9 / s, a fall predicted from the rate).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GyroBias {
+    /// The estimate [rad/s, base link axes].
+    bias: [f64; 3],
+    /// The interval's start: arrival time and unit orientation.
+    start: Option<(f64, [f64; 4])>,
+    /// The gyro readings since then: their sum and count.
+    sum: [f64; 3],
+    count: u32,
+}
+
+impl GyroBias {
+    /// The shortest interval compared [s]: long against the IMU's orientation noise
+    /// (0.002 rad gives 0.06 rad/s over it) and the jitter of arrival times.
+    const BASELINE: f64 = 0.05;
+    /// The averaging time [s].
+    const TIME: f64 = 2.0;
+    /// An interval longer than this [s] (the IMU was silent) starts afresh.
+    const GAP: f64 = 0.5;
+    /// No estimate beyond this [rad/s] per axis (an orientation that jumps, a filter reset,
+    /// moves it by at most BASELINE / TIME of this).
+    const MAX: f64 = 5.0;
+
+    /// The present estimate [rad/s].
+    pub fn get(&self) -> [f64; 3] {
+        self.bias
+    }
+
+    /// One accepted sample: unit orientation `q`, raw gyro `w`, arrived at `at`.
+    fn update(&mut self, at: f64, q: [f64; 4], w: [f64; 3]) {
+        let Some((t0, q0)) = self.start else {
+            self.restart(at, q);
+            return;
+        };
+        let dt = at - t0;
+        if !(0.0..=Self::GAP).contains(&dt) {
+            self.restart(at, q);
+            return;
+        }
+        for (s, v) in self.sum.iter_mut().zip(w) {
+            *s += v;
+        }
+        self.count += 1;
+        if dt < Self::BASELINE {
+            return;
+        }
+        let turned = rotation_vector(mul(conj(q0), q));
+        let a = (dt / Self::TIME).min(1.0);
+        let n = f64::from(self.count);
+        for ((b, s), r) in self.bias.iter_mut().zip(self.sum).zip(turned) {
+            let e = s / n - r / dt;
+            *b = (*b + a * (e - *b)).clamp(-Self::MAX, Self::MAX);
+        }
+        self.restart(at, q);
+    }
+
+    fn restart(&mut self, at: f64, q: [f64; 4]) {
+        self.start = Some((at, q));
+        self.sum = [0.0; 3];
+        self.count = 0;
+    }
+}
+
+/// Quaternion product a b, (x, y, z, w).
+fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+    let [ax, ay, az, aw] = a;
+    let [bx, by, bz, bw] = b;
+    [
+        aw * bx + ax * bw + ay * bz - az * by,
+        aw * by - ax * bz + ay * bw + az * bx,
+        aw * bz + ax * by - ay * bx + az * bw,
+        aw * bw - ax * bx - ay * by - az * bz,
+    ]
+}
+
+fn conj(q: [f64; 4]) -> [f64; 4] {
+    [-q[0], -q[1], -q[2], q[3]]
+}
+
+/// The rotation vector (axis times angle, the shorter way round) of the unit quaternion `q`.
+fn rotation_vector(q: [f64; 4]) -> [f64; 3] {
+    let q = if q[3] < 0.0 { q.map(|v| -v) } else { q };
+    let v = q[0].hypot(q[1]).hypot(q[2]);
+    if v < 1e-12 {
+        return [2.0 * q[0], 2.0 * q[1], 2.0 * q[2]];
+    }
+    let k = 2.0 * v.atan2(q[3]) / v;
+    [k * q[0], k * q[1], k * q[2]]
+}
+
+/// The trunk as the IMU last showed it, its rates corrected by the gyro's estimated bias.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Trunk {
     last: Option<TrunkSample>,
+    pub gyro_bias: GyroBias,
     pub accepted: u64,
     pub rejected: u64,
 }
@@ -124,11 +222,14 @@ pub struct Trunk {
 impl Trunk {
     /// Takes one IMU sample; a bad one is refused, counted, and changes nothing.
     pub fn accept(&mut self, at: f64, q: [f64; 4], w: [f64; 3]) -> Result<(), ImuReject> {
-        match TrunkSample::new(at, q, w) {
+        let b = self.gyro_bias.get();
+        match TrunkSample::new(at, q, [w[0] - b[0], w[1] - b[1], w[2] - b[2]]) {
             Ok(s) => {
                 self.accepted += 1;
                 if self.last.is_none_or(|l| l.at <= at) {
                     self.last = Some(s);
+                    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
+                    self.gyro_bias.update(at, q.map(|v| v / n), w);
                 }
                 Ok(())
             }
@@ -223,17 +324,6 @@ mod tests {
         }
     }
 
-    fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-        let [ax, ay, az, aw] = a;
-        let [bx, by, bz, bw] = b;
-        [
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-            aw * bw - ax * bx - ay * by - az * bz,
-        ]
-    }
-
     #[test]
     fn bad_samples_are_refused_and_change_nothing() {
         let mut t = Trunk::default();
@@ -249,5 +339,114 @@ mod tests {
         assert_eq!((t.accepted, t.rejected), (1, 2));
         assert_eq!(t.live(1.05, 0.1).map(|s| s.at), Some(1.0));
         assert!(t.live(1.2, 0.1).is_none());
+    }
+
+    /// A small deterministic noise in [-1, 1].
+    fn noise(i: u64, k: u64) -> f64 {
+        let x = i
+            .wrapping_add(1)
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(k.wrapping_mul(1442695040888963407))
+            >> 11;
+        (x as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    /// Rotated by the small rotation vector `r` (body frame).
+    fn perturb(q: [f64; 4], r: [f64; 3]) -> [f64; 4] {
+        let a = (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).sqrt();
+        if a == 0.0 {
+            return q;
+        }
+        mul(q, q_axis([r[0] / a, r[1] / a, r[2] / a], a))
+    }
+
+    #[test]
+    fn a_constant_gyro_bias_on_a_still_imu_is_learnt_and_taken_off() {
+        // Still, upright, yawed; orientation noise 0.002 rad per axis, arrivals jittered by
+        // up to 1 ms around 200 Hz; the gyro reads (2, -1.5, 0.3) rad/s plus noise.
+        let bias = [2.0, -1.5, 0.3];
+        let q = q_axis([0.0, 0.0, 1.0], 0.7);
+        let mut t = Trunk::default();
+        let mut first = None;
+        for i in 0..2400u64 {
+            let at = i as f64 * 0.005 + 0.001 * noise(i, 7);
+            let qn = perturb(
+                q,
+                [
+                    0.002 * noise(i, 1),
+                    0.002 * noise(i, 2),
+                    0.002 * noise(i, 3),
+                ],
+            );
+            let w = [0, 1, 2].map(|k| bias[k] + 0.003 * noise(i, 4 + k as u64));
+            t.accept(at, qn, w).unwrap();
+            if i == 0 {
+                first = t.live(at, 0.1).map(|s| s.lean_rate.coords.norm());
+            }
+        }
+        // At first the rate is all bias; after 12 s (6 averaging times) it is gone.
+        assert!(first.unwrap() > 2.4, "{first:?}");
+        let b = t.gyro_bias.get();
+        for k in 0..3 {
+            assert!((b[k] - bias[k]).abs() < 0.03, "axis {k}: {b:?}");
+        }
+        let s = t.live(12.0, 0.1).unwrap();
+        assert!(s.lean_rate.coords.norm() < 0.05, "{:?}", s.lean_rate);
+    }
+
+    #[test]
+    fn the_estimate_keeps_a_real_rotation_and_a_push_as_they_are() {
+        // Swaying (pitch and roll at 1 Hz, 0.05 rad) with a bias of (0.4, -0.3, 0) for 6 s,
+        // then tipping forward at 2 rad/s for 0.1 s (a push): the bias is learnt from the
+        // sway, and the push's rate comes through whole.
+        let bias = [0.4, -0.3, 0.0];
+        let mut t = Trunk::default();
+        let dt = 0.005;
+        let attitude = |time: f64| {
+            let p = 0.05 * (std::f64::consts::TAU * time).sin();
+            let r = 0.05 * (std::f64::consts::TAU * time).cos();
+            mul(q_axis([0.0, 1.0, 0.0], p), q_axis([1.0, 0.0, 0.0], r))
+        };
+        let rate = |time: f64| {
+            // The body rate of attitude(): finite difference, body frame.
+            let h = 1e-6;
+            let r = rotation_vector(mul(conj(attitude(time)), attitude(time + h)));
+            r.map(|v| v / h)
+        };
+        for i in 0..1200u64 {
+            let time = i as f64 * dt;
+            let w = rate(time);
+            t.accept(time, attitude(time), [w[0] + bias[0], w[1] + bias[1], w[2]])
+                .unwrap();
+        }
+        let b = t.gyro_bias.get();
+        assert!(
+            (b[0] - bias[0]).abs() < 0.02 && (b[1] - bias[1]).abs() < 0.02,
+            "{b:?}"
+        );
+        let q0 = attitude(1200.0 * dt);
+        for j in 0..20u64 {
+            let time = (1200 + j) as f64 * dt;
+            let q = mul(q0, q_axis([0.0, 1.0, 0.0], 2.0 * (j + 1) as f64 * dt));
+            t.accept(time, q, [bias[0], 2.0 + bias[1], 0.0]).unwrap();
+            let s = t.live(time, 0.1).unwrap();
+            let truth = TrunkSample::new(time, q, [0.0, 2.0, 0.0]).unwrap();
+            assert!(
+                (s.lean_rate.coords - truth.lean_rate.coords).norm() < 0.03,
+                "{j}: {:?} against {:?}",
+                s.lean_rate,
+                truth.lean_rate
+            );
+        }
+    }
+
+    #[test]
+    fn the_rotation_vector_is_the_axis_times_the_angle() {
+        let r = rotation_vector(q_axis([0.6, 0.0, 0.8], 0.5));
+        assert!((r[0] - 0.3).abs() < 1e-12 && r[1].abs() < 1e-12 && (r[2] - 0.4).abs() < 1e-12);
+        // The same rotation written with -q.
+        let r = rotation_vector(q_axis([0.6, 0.0, 0.8], 0.5).map(|v| -v));
+        assert!((r[0] - 0.3).abs() < 1e-12);
+        assert_eq!(rotation_vector([0.0, 0.0, 0.0, 1.0]), [0.0; 3]);
     }
 }
