@@ -111,6 +111,7 @@ pta_walker:
     push:                           # push recognition (imu) and the catch step
       enabled: true
       lean_rate: 0.9                # 1/s: the pelvis's lean rate (gyro) that marks a push
+      rise_time: 0.05               # s: risen to it from calm this fast: a push; slower: tipping
       step_time: 0.3                # s: swing foot onto the ground at the capture point
       margin: 0.02                  # m beyond the capture point
       settle_time: 0.5              # s: hip between the feet after the catch

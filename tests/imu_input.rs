@@ -161,7 +161,6 @@ fn bad_imu_samples_are_dropped_and_counted_with_a_reason() {
 #[test]
 fn a_tipping_pelvis_halts_the_walk_and_only_a_zero_command_re_arms_it() {
     let mut r = Rig::new();
-    let upright = || vec![imu("base_link", pitched(0.0), 0.0)];
     let mut s = r.tick(upright(), vec![twist(0.03)]);
     let mut walked = 0;
     while walked < 800 {
@@ -215,14 +214,15 @@ fn a_tipping_pelvis_halts_the_walk_and_only_a_zero_command_re_arms_it() {
     assert!(!d.message.contains("halted") && value(&d, "halted") == "no");
 }
 
-#[test]
-fn a_push_in_single_support_is_caught_and_said_so_in_state_diagnostics_and_the_log() {
-    let mut r = Rig::new();
-    let upright = || vec![imu("base_link", pitched(0.0), 0.0)];
+fn upright() -> Vec<Imu> {
+    vec![imu("base_link", pitched(0.0), 0.0)]
+}
+
+/// Walks, the IMU upright, until well into a single support (the swing foot in the air).
+fn walk_into_single_support(r: &mut Rig) {
     r.tick(upright(), vec![twist(0.03)]);
     let mut single = 0;
     for _ in 0..2000 {
-        // Well into a single support: the swing foot in the air.
         if r.tick(upright(), vec![]).phase == WalkState::PHASE_SINGLE_SUPPORT {
             single += 1;
             if single > 100 {
@@ -234,6 +234,43 @@ fn a_push_in_single_support_is_caught_and_said_so_in_state_diagnostics_and_the_l
     }
     assert!(single > 100, "no single support");
     r.log.take();
+}
+
+#[test]
+fn a_pelvis_tipping_slowly_is_said_to_be_tipping_not_a_push() {
+    let mut r = Rig::new();
+    walk_into_single_support(&mut r);
+    // Leaning at 0.3 / s for 0.1 s (beyond a quarter of push.lean_rate: not calm), then at
+    // 3.5 / s: the rate rose over more than push.rise_time.
+    for _ in 0..20 {
+        r.tick(vec![imu("base_link", pitched(0.02), 0.3)], vec![]);
+    }
+    let s = r.tick(vec![imu("base_link", pitched(0.05), 3.5)], vec![]);
+    assert_eq!(s.phase, WalkState::PHASE_CATCH);
+    let d = r.walker_diag();
+    assert!(
+        d.message
+            .contains("catching the pelvis tipping over the stance sole's support, not a push"),
+        "{}",
+        d.message
+    );
+    assert_eq!(value(&d, "pushes_recognised"), "0");
+    assert_eq!(value(&d, "tippings_recognised"), "1");
+    assert_eq!(value(&d, "last_push"), "none");
+    assert!(value(&d, "last_tipping").contains("s from calm"));
+    let logged = r.log.take();
+    assert!(
+        logged
+            .iter()
+            .any(|(_, l)| l.starts_with("tipping recognised (not a push")),
+        "{logged:?}"
+    );
+}
+
+#[test]
+fn a_push_in_single_support_is_caught_and_said_so_in_state_diagnostics_and_the_log() {
+    let mut r = Rig::new();
+    walk_into_single_support(&mut r);
     // Tipping forward at 3.5 / s: the capture point beyond the stance sole's toe.
     let s = r.tick(vec![imu("base_link", pitched(0.05), 3.5)], vec![]);
     assert_eq!(

@@ -494,9 +494,13 @@ impl WalkerController {
                         )),
                     }
                 }
-                Event::PushRecognised(push) => {
+                Event::PushRecognised(push) if push.is_push() => {
                     self.log.warn(&format!("push recognised: {push}"))
                 }
+                Event::PushRecognised(tip) => self.log.warn(&format!(
+                    "tipping recognised (not a push: the lean rate rose slowly, the stance sole \
+                     tipping over its support): {tip}"
+                )),
                 Event::CatchStep { side, step } => self.log.warn(&format!(
                     "catch step: the capture point ({:.0}, {:.0}) mm is beyond the stance sole; \
                      the {side} foot steps to ({:.0}, {:.0}) mm, then a stand",
@@ -732,8 +736,12 @@ impl Controller for WalkerController {
             ),
             None if s.phase == PhaseKind::Catch => (
                 DiagnosticStatus::WARN,
-                match w.last_push() {
-                    Some(p) => format!("catching a push ({p})"),
+                match w.last_lean() {
+                    Some(p) if p.is_push() => format!("catching a push ({p})"),
+                    Some(p) => format!(
+                        "catching the pelvis tipping over the stance sole's support, not a push \
+                         ({p})"
+                    ),
                     None => "catching a push".into(),
                 },
             ),
@@ -779,10 +787,16 @@ impl Controller for WalkerController {
             ),
             KeyValue::new("falls_predicted", c.falls_predicted),
             KeyValue::new("pushes_recognised", c.pushes_recognised),
+            KeyValue::new("tippings_recognised", c.tippings_recognised),
             KeyValue::new("catch_steps", c.catch_steps),
             KeyValue::new(
                 "last_push",
                 w.last_push()
+                    .map_or(String::from("none"), |p| p.to_string()),
+            ),
+            KeyValue::new(
+                "last_tipping",
+                w.last_tipping()
                     .map_or(String::from("none"), |p| p.to_string()),
             ),
             KeyValue::new(

@@ -20,6 +20,9 @@ Figures (over the seeds whose run completed; a run whose node failed is counted 
   of the run (cm/s, the report's touchdown_velocity_mps over counted touchdowns);
 - with pushes: survival (no fall) per push support state at its start (single / double) and,
   for lateral pushes in single support, toward the swing or the stance side.
+- lean recognition, the node's log against the pushes applied: each push recognised as a
+  push within 0.3 s of its start, as tipping only, or not at all; push recognitions at no
+  push (terrain or a step's aftermath taken for a push) and tipping recognitions.
 
 The summary JSON (DIR/summary.json, or --summary PATH) holds the command, the table's
 figures, wall times and one compact row per seed; the full reports stay in DIR. Deterministic:
@@ -93,10 +96,12 @@ def row(seed: int, rep: dict | None, code: int, wall: float, err: str | None) ->
          "sim_time_s": rep.get("sim_time_s"), "wall_s": wall,
          "stopped_reason": rep.get("stopped_reason"), "error": rep.get("error"),
          "halted_at_s": (rep.get("node") or {}).get("halted_at_s"),
-         "catch_at_s": (rep.get("node") or {}).get("catch_at_s") or []}
+         "catch_at_s": (rep.get("node") or {}).get("catch_at_s") or [],
+         "leans_recognised": [(x["t_s"], x["cause"])
+                              for x in (rep.get("node") or {}).get("leans_recognised") or []]}
     if rep.get("pushes"):
         r["pushes"] = [{k: p.get(k) for k in ("impulse_ns", "direction", "direction_deg",
-                                               "t_after_settle_s", "support", "stance_side",
+                                               "t_start_s", "t_after_settle_s", "support", "stance_side",
                                                "lateral_toward", "single_support_elapsed_s",
                                                "double_support_elapsed_s", "node_phase",
                                                "survived", "fell_after_s", "applied")}
@@ -159,6 +164,7 @@ def summarise(rows: list[dict]) -> dict:
     s["catch_steps"] = {"runs": len(caught), "steps": sum(len(r["catch_at_s"]) for r in caught),
                         "runs_fell": sum(1 for r in caught if r["ending"] == "fell")}
     pushes = [(p, r) for r in done for p in r.get("pushes", []) if p.get("applied")]
+    s["lean_recognition"] = lean_recognition(done)
     if pushes:
         by = {}
         for p, _r in pushes:
@@ -172,6 +178,33 @@ def summarise(rows: list[dict]) -> dict:
                 a[1] += bool(p.get("survived"))
         s["push_survival"] = {k: {"n": n, "survived": ok, "rate": ok / n} for k, (n, ok) in by.items()}
     return s
+
+
+# A recognition this long after a push's start is that push's.
+PUSH_WINDOW_S = 0.3
+
+
+def lean_recognition(done: list[dict]) -> dict:
+    """The node's recognitions (its log: push or tipping) against the pushes the simulator
+    applied: each push recognised as a push within PUSH_WINDOW_S of its start, as tipping only,
+    or not at all; push recognitions at no push (terrain or a step's aftermath taken for one)."""
+    out = {"pushes": 0, "as_push": 0, "as_tipping_only": 0, "missed": 0,
+           "push_at_no_push": 0, "runs_push_at_no_push": 0, "tipping": 0}
+    for r in done:
+        starts = [p["t_start_s"] for p in r.get("pushes", [])
+                  if p.get("applied") and p.get("t_start_s") is not None]
+        leans = r.get("leans_recognised") or []
+        out["tipping"] += sum(1 for _, c in leans if c == "tipping")
+        for t0 in starts:
+            near = [c for t, c in leans if t0 <= t <= t0 + PUSH_WINDOW_S]
+            out["pushes"] += 1
+            key = "as_push" if "push" in near else "as_tipping_only" if near else "missed"
+            out[key] += 1
+        false = sum(1 for t, c in leans
+                    if c == "push" and not any(t0 <= t <= t0 + PUSH_WINDOW_S for t0 in starts))
+        out["push_at_no_push"] += false
+        out["runs_push_at_no_push"] += bool(false)
+    return out
 
 
 def table(family: str, s: dict, wall: float) -> str:
@@ -207,8 +240,15 @@ def table(family: str, s: dict, wall: float) -> str:
                      f"{fp['halts_without_fall']} halts in runs that did not fall")
     cs = s.get("catch_steps")
     if cs and cs["runs"]:
-        lines.append(f"  catch steps (a push caught with a step): {cs['steps']} in {cs['runs']} runs, "
+        lines.append(f"  catch steps (a push or tipping caught with a step): {cs['steps']} in {cs['runs']} runs, "
                      f"{cs['runs_fell']} of those runs fell")
+    lr = s.get("lean_recognition")
+    if lr and (lr["pushes"] or lr["push_at_no_push"] or lr["tipping"]):
+        lines.append(f"  lean recognition (node log against the pushes applied): {lr['pushes']} pushes: "
+                     f"{lr['as_push']} recognised as a push within {PUSH_WINDOW_S} s, "
+                     f"{lr['as_tipping_only']} as tipping only, {lr['missed']} not at all; "
+                     f"{lr['push_at_no_push']} push recognitions at no push (in "
+                     f"{lr['runs_push_at_no_push']} runs), {lr['tipping']} tipping recognitions")
     if "push_survival" in s:
         lines.append("  push survival (no fall):")
         for k, v in sorted(s["push_survival"].items()):

@@ -130,6 +130,9 @@ def test_a_push_in_single_support_is_caught_with_a_step_and_without_the_catch_it
     push_t = p["t_after_settle_s"] + rep["protocol"]["settle_s"]
     catches = rep["node"]["catch_at_s"]
     assert catches and push_t < catches[0] < push_t + 0.1, (push_t, catches)
+    # The node's log names it a push (its lean rate rose from calm within push.rise_time).
+    first = next(x for x in rep["node"]["leans_recognised"] if x["t_s"] >= push_t)
+    assert first["cause"] == "push" and first["t_s"] <= catches[0], rep["node"]["leans_recognised"]
     assert not rep["fell"], rep["fall_reason"]
     assert rep["node"]["halted_at_s"] is None
     assert rep["truth"]["steps"] >= 4, rep["truth"]["steps"]
@@ -138,3 +141,17 @@ def test_a_push_in_single_support_is_caught_with_a_step_and_without_the_catch_it
     assert off["node_parameters"].get("push.enabled") is False, off["node_parameters"]
     assert off["node"]["catch_at_s"] == []
     assert off["fell"] and off["truth"]["ending"] == "fell", off["truth"]["ending"]
+
+
+def test_a_sole_tipping_over_a_block_edge_is_recognised_as_tipping_not_as_a_push():
+    """blocks1 seed 3 (no push in it): 5 s after settling the stance sole tips over a block's
+    edge and the pelvis leans faster than push.lean_rate - slowly risen, so the node's log calls
+    it tipping, not a push, and the walker still steps to catch it (the full run crosses)."""
+    REPORTS.mkdir(parents=True, exist_ok=True)
+    rep = _run("blocks1", 3, ["run.duration_s=6"], REPORTS / "blocks1-tipping-s3.json")
+    assert not any(p.get("applied") for p in rep.get("pushes") or [])
+    leans = rep["node"]["leans_recognised"]
+    assert leans and all(x["cause"] == "tipping" for x in leans), leans
+    catches = rep["node"]["catch_at_s"]
+    assert catches and leans[0]["t_s"] <= catches[0] < leans[0]["t_s"] + 0.3, (leans, catches)
+    assert not rep["fell"], rep["fall_reason"]

@@ -54,7 +54,7 @@ pub use walker::request::Request;
 pub use walker::timeline::{Scheduled, Timeline};
 pub use walker::{
     check_params, CatchStep, Contact, Counters, Event, FallCause, ImuReject, PressureReject, Push,
-    Setpoint, Status, Touchdown, TrunkSample, Walker,
+    PushCause, Setpoint, Status, Touchdown, TrunkSample, Walker,
 };
 pub use wrench::{forces_for_cop, wrench_cop, WrenchReject};
 pub use zmp::{model_zmp, Cop, CopAccumulator, Polygon, MAX_VERTICES};

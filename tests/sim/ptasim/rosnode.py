@@ -63,6 +63,7 @@ import dataclasses
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -584,6 +585,23 @@ class LockstepRun:
         return rep
 
     # -- report ---------------------------------------------------------------------------
+    _LEAN_LINE = re.compile(r"^\[\w+\] \[([0-9.]+)\] \[[^\]]*\]: (push|tipping) recognised.*?: "
+                            r"pelvis tipping (\w+) at ([0-9.]+) / s")
+
+    def _leans_recognised(self) -> list[dict]:
+        """The node's "push recognised" / "tipping recognised" log lines (stderr): time (the
+        node's clock: sim time), cause, direction and lean rate."""
+        proc = getattr(self, "proc", None)
+        if proc is None:
+            return []
+        out = []
+        for line in proc.stderr().splitlines():
+            m = self._LEAN_LINE.match(line)
+            if m:
+                out.append({"t_s": float(m[1]), "cause": m[2], "direction": m[3],
+                            "lean_rate": float(m[4])})
+        return out
+
     def _node_facts(self) -> dict:
         log = self.state_log
         if not log:
@@ -623,6 +641,8 @@ class LockstepRun:
             # the node caught a push with a step: when each catch began
             "catch_at_s": [s["t"] for prev, s in zip(log, log[1:])
                            if s["phase_name"] == "catch" and prev["phase_name"] != "catch"],
+            # what the node's log says it recognised from the IMU: a push or tipping
+            "leans_recognised": self._leans_recognised(),
             "phase_ticks": phases,
             "touchdowns_detected": len(touchdowns),
             "touchdowns": touchdowns,

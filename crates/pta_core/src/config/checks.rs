@@ -230,6 +230,7 @@ impl Params {
             push: PushParams {
                 enabled: true,
                 lean_rate: 0.9,
+                rise_time: 0.05,
                 step_time: 0.3,
                 margin: 0.02,
                 settle_time: 0.5,

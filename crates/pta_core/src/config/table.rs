@@ -233,6 +233,8 @@ param_table! {
      "recognise a push from the imu input (the pelvis leaning faster than push.lean_rate) and catch it: in single support the swing foot steps to the capture point within push.step_time, the hip settles between the feet, and the walk goes on from a stand"),
     ("push.lean_rate", [push.lean_rate], f64, r(0.05, 20.0), false,
      "the pelvis's lean rate (imu gyro) that marks a push [1/s]"),
+    ("push.rise_time", [push.rise_time], f64, r(0.005, 1.0), false,
+     "a lean rate that rose from below a quarter of push.lean_rate to beyond it within this time is a push; more slowly, the pelvis is tipping over the stance sole's support (terrain, not a push) [s]"),
     ("push.step_time", [push.step_time], f64, r(0.05, 2.0), false,
      "duration of the catch step, swing foot onto the ground at the capture point [s]"),
     ("push.margin", [push.margin], f64, r(0.0, 0.1), false,

@@ -208,6 +208,10 @@ pub struct PushParams {
     /// The pelvis's lean rate (gyro) that marks a push [1/s]; the walk's own stays below a
     /// tenth of the default.
     pub lean_rate: f64,
+    /// A lean rate that rose from below a quarter of `lean_rate` to beyond it within this
+    /// time [s] is a push (a blow from outside); one that rose more slowly is the pelvis
+    /// tipping over what supports the stance sole (terrain, or a step's aftermath).
+    pub rise_time: f64,
     /// Duration of the catch step: the swing foot to the capture point, on the ground [s].
     pub step_time: f64,
     /// The catch step lands this far beyond the estimated capture point [m].

@@ -265,12 +265,16 @@ pub fn follow_catch(ctx: &TickContext, st: &mut TickState, c: Catch, push: &Push
 mod tests {
     use super::*;
 
+    use crate::walker::push::PushCause;
+
     #[test]
     fn the_capture_point_is_the_pendulums() {
         // At rest and upright: the hip itself.
         let still = Push {
             lean: Vector2::new(0.0, 0.0),
             lean_rate: Vector2::new(0.0, 0.0),
+            cause: PushCause::Push,
+            rise: 0.0,
         };
         let hip = Vector2::<Odom>::new(0.1, -0.02);
         assert_eq!(capture_point(hip, 0.2, &still), hip);
@@ -279,6 +283,8 @@ mod tests {
         let push = Push {
             lean: Vector2::new(0.1, 0.0),
             lean_rate: Vector2::new(2.0, 0.0),
+            cause: PushCause::Push,
+            rise: 0.0,
         };
         let cp = capture_point(hip, 0.2, &push);
         let omega = (GRAVITY / 0.2).sqrt();

@@ -56,9 +56,10 @@ pub enum Event {
     },
     /// A fall is predicted: the walk halts.
     FallPredicted(FallCause),
-    /// A push is recognised (imu).
+    /// The pelvis leans fast (imu): a push, or tipping over the stance sole's support
+    /// (`Push::cause`).
     PushRecognised(Push),
-    /// The push's capture point is beyond the stance sole: the swing foot `side` steps there.
+    /// The lean's capture point is beyond the stance sole: the swing foot `side` steps there.
     CatchStep {
         side: Side,
         step: CatchStep,
@@ -97,7 +98,9 @@ pub struct Counters {
     pub footholds_kept: u64,
     /// Falls predicted (each halted the walk).
     pub falls_predicted: u64,
-    /// Pushes recognised from the imu, and those caught with a step.
+    /// Pushes recognised from the imu, the pelvis found tipping over its support (terrain, not
+    /// a push), and the steps taken to catch either.
     pub pushes_recognised: u64,
+    pub tippings_recognised: u64,
     pub catch_steps: u64,
 }

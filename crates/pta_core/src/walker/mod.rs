@@ -50,7 +50,7 @@ pub use contact::{Contact, PressureReject};
 pub use events::{Counters, Event, Touchdown};
 pub use fall::FallCause;
 pub use landing_bias::LandingBias;
-pub use push::{CatchStep, Push};
+pub use push::{CatchStep, Push, PushCause};
 pub use status::{Setpoint, Status};
 pub use trunk::{ImuReject, TrunkSample};
 
@@ -94,7 +94,6 @@ pub struct Walker {
     fall: FallMonitor,
     push: PushMonitor,
     /// The last push recognised.
-    last_push: Option<Push>,
     /// Why the walk was halted, until a zero command re-arms it.
     halted: Option<FallCause>,
 }
@@ -157,7 +156,6 @@ impl Walker {
             trunk: Trunk::default(),
             fall: FallMonitor::default(),
             push: PushMonitor::default(),
-            last_push: None,
             halted: None,
             staging: ParamStaging::default(),
             params,
@@ -316,7 +314,17 @@ impl Walker {
 
     /// The last push recognised (imu), if any.
     pub fn last_push(&self) -> Option<&Push> {
-        self.last_push.as_ref()
+        self.push.last_push.as_ref()
+    }
+
+    /// The last time the pelvis was found tipping over its support (imu), if ever.
+    pub fn last_tipping(&self) -> Option<&Push> {
+        self.push.last_tipping.as_ref()
+    }
+
+    /// The latest push or tipping recognised: what a catch step answers.
+    pub fn last_lean(&self) -> Option<&Push> {
+        self.push.last_lean.as_ref()
     }
 
     /// Why the walk was halted, if it was and has not been re-armed.
@@ -473,8 +481,13 @@ impl Walker {
             return;
         }
         if let Some(push) = recognised {
-            self.counters.pushes_recognised += 1;
-            self.last_push = Some(push);
+            self.push.record(push);
+            let c = &mut self.counters;
+            *if push.is_push() {
+                &mut c.pushes_recognised
+            } else {
+                &mut c.tippings_recognised
+            } += 1;
             self.events.push(Event::PushRecognised(push));
         }
         let Some(swing) = self.mode.swing_in_the_air().filter(|_| self.push.active()) else {

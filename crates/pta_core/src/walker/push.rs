@@ -1,37 +1,67 @@
-//! Push recognition: a push is the pelvis starting to lean faster than the walk ever makes it.
+//! Push recognition: a push is the pelvis starting to lean faster than the walk ever makes it,
+//! and suddenly.
 //!
 //! The walk keeps the pelvis upright: on the bundled robot in the simulator its lean rate
 //! stays below 0.1 / s on flat ground (a touchdown's jolt included), while a 0.8 N s push over
-//! 0.1 s tips it at 1-2 / s within 50 ms. Uneven ground can tip it as fast (stepping down off
-//! a block's edge in `paper-exp2`: up to 3.7 / s), which is why the walker catches only while
-//! the swing foot is on its planned path, not while it searches lower ground. A rate beyond
-//! `push.lean_rate` (0.9 / s) is a push (those rates are the pelvis orientation of
+//! 0.1 s tips it at 1-2 / s within 50 ms. A rate beyond `push.lean_rate` (0.9 / s) is
+//! recognised (those rates are the pelvis orientation of
 //! `tests/sim/run_scenario flat-push-forward --seed 4 --trace F.npz` and of `paper-exp2`,
-//! differentiated: the trace's `qpos[:, 3:7]`);
-//! the next one is recognised once the rate has fallen below half of that. Only with a live IMU:
-//! the soles alone cannot tell a push from a step onto uneven ground (both move the CoP to an
-//! edge and load a swing foot early).
+//! differentiated: the trace's `qpos[:, 3:7]`); the next one once the rate has fallen below
+//! half of that. Only with a live IMU: the soles alone cannot tell a push from a step onto
+//! uneven ground (both move the CoP to an edge and load a swing foot early).
+//!
+//! What tipped it ([`PushCause`]) is told by how fast the rate rose: a blow from outside takes it
+//! from calm (below a quarter of the bound) to beyond the bound within `push.rise_time`
+//! (0.05 s; 0.8 N s pushes in the simulator: about 0.02 s, the rate 50 ms before recognition
+//! at most 4 % of the rate then); a stance sole tipping over a block's edge or a plate lets the
+//! pelvis fall like a pendulum from rest, its rate growing by e^(ωt) (in the simulator's
+//! `blocks1` and `rough` runs the rate 50 ms before was 32-85 % of the rate then). Uneven
+//! ground can tip it fast once it has begun (stepping down off a block's edge in `paper-exp2`:
+//! up to 3.7 / s), which is also why the walker does not catch while the swing foot searches
+//! lower ground. A slow shove (a hand leaning on the robot for half a second) is, to the IMU,
+//! tipping as well.
 
 use super::trunk::TrunkSample;
 use crate::config::PushParams;
 use crate::frames::{Odom, Vector2};
 
-/// A recognised push, in the pelvis's heading frame (x forward, y left).
+/// What set the pelvis tipping, from how fast its lean rate rose (see the module's docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PushCause {
+    /// From calm to beyond `push.lean_rate` within `push.rise_time`: a blow from outside.
+    Push,
+    /// More slowly: the pelvis falling over what supports the stance sole (terrain, or the
+    /// aftermath of a step), not a push.
+    Tipping,
+}
+
+/// A recognised push or tipping, in the pelvis's heading frame (x forward, y left).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Push {
     /// The pelvis's lean (sine of the tilt, per axis) when it was recognised.
     pub lean: Vector2<Odom>,
     /// Its rate [1/s].
     pub lean_rate: Vector2<Odom>,
+    pub cause: PushCause,
+    /// Since the rate was last calm (below a quarter of `push.lean_rate`) [s]; infinite if
+    /// it never was.
+    pub rise: f64,
 }
 
 impl Push {
-    /// What `s` shows, as a push.
+    /// What `s` shows, as a push (the capture point's view: cause and rise do not enter it).
     pub fn of(s: &TrunkSample) -> Push {
         Push {
             lean: s.heading_lean(),
             lean_rate: s.heading_lean_rate(),
+            cause: PushCause::Push,
+            rise: 0.0,
         }
+    }
+
+    /// A push, not tipping.
+    pub fn is_push(&self) -> bool {
+        self.cause == PushCause::Push
     }
 
     /// The way the pelvis is falling, as a word: forward, backward, left or right.
@@ -55,11 +85,16 @@ impl std::fmt::Display for Push {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "pelvis tipping {} at {:.2} / s, leaning {:.1} deg (imu)",
+            "pelvis tipping {} at {:.2} / s, leaning {:.1} deg, ",
             self.direction(),
             self.lean_rate.coords.norm(),
             self.lean.coords.norm().min(1.0).asin().to_degrees()
-        )
+        )?;
+        if self.rise.is_finite() {
+            write!(f, "{:.3} s from calm (imu)", self.rise)
+        } else {
+            write!(f, "never calm (imu)")
+        }
     }
 }
 
@@ -76,6 +111,12 @@ pub struct CatchStep {
 pub struct PushMonitor {
     /// A push was reported and the lean rate has not yet fallen below half the bound.
     reported: bool,
+    /// When the lean rate was last below a quarter of the bound (the IMU sample's time).
+    calm_at: Option<f64>,
+    /// The last push and the last tipping reported, and the latest of either.
+    pub last_push: Option<Push>,
+    pub last_tipping: Option<Push>,
+    pub last_lean: Option<Push>,
 }
 
 impl PushMonitor {
@@ -84,14 +125,27 @@ impl PushMonitor {
         self.reported
     }
 
+    /// A recognition the walker reports: remembered.
+    pub fn record(&mut self, push: Push) {
+        if push.is_push() {
+            self.last_push = Some(push);
+        } else {
+            self.last_tipping = Some(push);
+        }
+        self.last_lean = Some(push);
+    }
+
     /// The tick's check: `trunk`, the IMU's latest sample if live: a push newly recognised.
     pub fn check(&mut self, p: &PushParams, trunk: Option<&TrunkSample>) -> Option<Push> {
         let Some(s) = trunk.filter(|_| p.enabled) else {
-            self.reported = false;
+            (self.reported, self.calm_at) = (false, None);
             return None;
         };
         let lean_rate = s.heading_lean_rate();
         let rate = lean_rate.coords.norm();
+        if rate < 0.25 * p.lean_rate {
+            self.calm_at = Some(s.at);
+        }
         if rate < 0.5 * p.lean_rate {
             self.reported = false;
         }
@@ -99,7 +153,16 @@ impl PushMonitor {
             return None;
         }
         self.reported = true;
-        Some(Push::of(s))
+        let rise = self.calm_at.map_or(f64::INFINITY, |c| s.at - c);
+        Some(Push {
+            cause: if rise <= p.rise_time {
+                PushCause::Push
+            } else {
+                PushCause::Tipping
+            },
+            rise,
+            ..Push::of(s)
+        })
     }
 }
 
@@ -108,13 +171,50 @@ mod tests {
     use super::*;
     use crate::config::Params;
 
-    /// Pitched by `angle` about the body's y axis, at `rate` about it, yawed by `yaw`.
-    fn sample(yaw: f64, angle: f64, rate: f64) -> TrunkSample {
+    /// At `at`, pitched by `angle` about the body's y axis, at `rate` about it, yawed by `yaw`.
+    fn sample_at(at: f64, yaw: f64, angle: f64, rate: f64) -> TrunkSample {
         let (sy, cy) = (0.5 * yaw).sin_cos();
         let (sp, cp) = (0.5 * angle).sin_cos();
         // q = yaw about z, then pitch about the body's y.
         let q = [-sy * sp, cy * sp, sy * cp, cy * cp];
-        TrunkSample::new(0.0, q, [0.0, rate, 0.0]).unwrap()
+        TrunkSample::new(at, q, [0.0, rate, 0.0]).unwrap()
+    }
+
+    fn sample(yaw: f64, angle: f64, rate: f64) -> TrunkSample {
+        sample_at(0.0, yaw, angle, rate)
+    }
+
+    #[test]
+    fn a_sudden_rise_is_a_push_a_gradual_one_tipping() {
+        let p = Params::built_in().push;
+        // Calm, then at 2 / s 20 ms later: a push.
+        let mut m = PushMonitor::default();
+        assert_eq!(m.check(&p, Some(&sample_at(1.0, 0.0, 0.0, 0.05))), None);
+        let push = m.check(&p, Some(&sample_at(1.02, 0.0, 0.01, 2.0))).unwrap();
+        assert_eq!(push.cause, PushCause::Push);
+        assert!((push.rise - 0.02).abs() < 1e-9 && push.is_push());
+        // A pendulum falling from rest over an edge: the rate grows by e^(7 t) from 0.05 / s;
+        // it passes a quarter of the bound long before the bound: tipping.
+        let mut m = PushMonitor::default();
+        let mut found = None;
+        for k in 0..200 {
+            let t = 2.0 + 0.005 * f64::from(k);
+            let rate = 0.05 * (7.0 * (t - 2.0)).exp();
+            if let Some(r) = m.check(&p, Some(&sample_at(t, 0.0, 0.1, rate))) {
+                found = Some(r);
+                break;
+            }
+        }
+        let tip = found.expect("recognised");
+        assert_eq!(tip.cause, PushCause::Tipping);
+        // ln(4) / 7 = 0.198 s from a quarter of the bound to the bound.
+        assert!((tip.rise - 0.2).abs() < 0.01, "{}", tip.rise);
+        assert!(tip.to_string().contains("s from calm"), "{tip}");
+        // Never calm since the IMU came: tipping.
+        let mut m = PushMonitor::default();
+        let r = m.check(&p, Some(&sample_at(3.0, 0.0, 0.1, 1.5))).unwrap();
+        assert_eq!(r.cause, PushCause::Tipping);
+        assert!(r.to_string().contains("never calm"), "{r}");
     }
 
     #[test]
