@@ -498,8 +498,12 @@ impl WalkerController {
                     self.log.warn(&format!("push recognised: {push}"))
                 }
                 Event::PushRecognised(tip) => self.log.warn(&format!(
-                    "tipping recognised (not a push: the lean rate rose slowly, the stance sole \
-                     tipping over its support): {tip}"
+                    "tipping recognised (not a push: {}): {tip}",
+                    if tip.ground_first {
+                        "the ground jolted the soles first"
+                    } else {
+                        "the lean rate rose slowly, the stance sole tipping over its support"
+                    }
                 )),
                 Event::CatchStep { side, step } => self.log.warn(&format!(
                     "catch step: the capture point ({:.0}, {:.0}) mm is beyond the stance sole; \

@@ -275,6 +275,7 @@ mod tests {
             lean_rate: Vector2::new(0.0, 0.0),
             cause: PushCause::Push,
             rise: 0.0,
+            ground_first: false,
         };
         let hip = Vector2::<Odom>::new(0.1, -0.02);
         assert_eq!(capture_point(hip, 0.2, &still), hip);
@@ -285,6 +286,7 @@ mod tests {
             lean_rate: Vector2::new(2.0, 0.0),
             cause: PushCause::Push,
             rise: 0.0,
+            ground_first: false,
         };
         let cp = capture_point(hip, 0.2, &push);
         let omega = (GRAVITY / 0.2).sqrt();

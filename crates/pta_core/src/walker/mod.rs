@@ -55,7 +55,7 @@ pub use status::{Setpoint, Status};
 pub use trunk::{ImuReject, TrunkSample};
 
 use crate::config::{ConfigError, Params};
-use crate::frames::{Side, Support};
+use crate::frames::{Side, Support, GRAVITY};
 use crate::gait::planner::{self, StepCommand};
 use crate::gait::trajectory::{PhaseKind, Traj3};
 use crate::robot::{BodyError, Kinematics, RobotModel};
@@ -289,8 +289,11 @@ impl Walker {
         now: f64,
         forces: &[f64],
     ) -> Result<(), PressureReject> {
-        self.contact
-            .accept(&self.model, side, now, forces, &mut self.counters)
+        let r = self
+            .contact
+            .accept(&self.model, side, now, forces, &mut self.counters);
+        let weight = self.model.total_mass * GRAVITY;
+        r.inspect(|_| self.push.sole_sample(side, now, forces, weight))
     }
 
     /// Takes one IMU sample of the base link received at `now` (the walker's time base): its

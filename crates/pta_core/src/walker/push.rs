@@ -19,19 +19,41 @@
 //! ground can tip it fast once it has begun (stepping down off a block's edge in `paper-exp2`:
 //! up to 3.7 / s), which is also why the walker does not catch while the swing foot searches
 //! lower ground. A slow shove (a hand leaning on the robot for half a second) is, to the IMU,
-//! tipping as well.
+//! tipping as well. A lean that rises as fast as a push but begins just after the soles jolted
+//! (a sole's force or its sensors' shares jumping, `JOLT_WEIGHT`) came from the ground: tipping.
 
 use super::trunk::TrunkSample;
 use crate::config::PushParams;
-use crate::frames::{Odom, Vector2};
+use crate::frames::{Odom, Side, Vector2};
+
+/// A sole's force jumping by more than this share of the robot's weight from one sample to the
+/// next, or one sensor's share of that sole's force by more than `JOLT_SHARE`, is a jolt from
+/// the ground (a sole landing on, sliding off or rocking over an edge). In the simulator a
+/// 0.8 N s push on flat ground changed no sole by more than 8 % of the weight nor any share by
+/// more than 0.06 in the 0.1 s before the lean began, while most of the jolts that uneven
+/// ground gave as fast as a push did (`tests/sim/README.md`, "Push or tipping").
+const JOLT_WEIGHT: f64 = 0.12;
+const JOLT_SHARE: f64 = 0.2;
+/// A lean that began within this long after a jolt [s] came from the ground.
+const JOLT_WINDOW: f64 = 0.1;
+/// Sensors per sole looked at (the rest are left out of the share test).
+const MAX_SENSORS: usize = 8;
+
+/// A sole's last accepted sample: its total force and each sensor's share of it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct SoleSample {
+    total: f64,
+    shares: [f64; MAX_SENSORS],
+}
 
 /// What set the pelvis tipping, from how fast its lean rate rose (see the module's docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PushCause {
     /// From calm to beyond `push.lean_rate` within `push.rise_time`: a blow from outside.
     Push,
-    /// More slowly: the pelvis falling over what supports the stance sole (terrain, or the
-    /// aftermath of a step), not a push.
+    /// More slowly (the pelvis falling over what supports the stance sole), or just after the
+    /// soles jolted (the ground moved them first): terrain, or the aftermath of a step, not a
+    /// push.
     Tipping,
 }
 
@@ -46,6 +68,8 @@ pub struct Push {
     /// Since the rate was last calm (below a quarter of `push.lean_rate`) [s]; infinite if
     /// it never was.
     pub rise: f64,
+    /// The soles jolted just before the lean began (the ground moved them first).
+    pub ground_first: bool,
 }
 
 impl Push {
@@ -56,6 +80,7 @@ impl Push {
             lean_rate: s.heading_lean_rate(),
             cause: PushCause::Push,
             rise: 0.0,
+            ground_first: false,
         }
     }
 
@@ -91,10 +116,14 @@ impl std::fmt::Display for Push {
             self.lean.coords.norm().min(1.0).asin().to_degrees()
         )?;
         if self.rise.is_finite() {
-            write!(f, "{:.3} s from calm (imu)", self.rise)
+            write!(f, "{:.3} s from calm", self.rise)?;
         } else {
-            write!(f, "never calm (imu)")
+            write!(f, "never calm")?;
         }
+        if self.ground_first {
+            write!(f, ", the soles jolted just before")?;
+        }
+        write!(f, " (imu)")
     }
 }
 
@@ -113,6 +142,11 @@ pub struct PushMonitor {
     reported: bool,
     /// When the lean rate was last below a quarter of the bound (the IMU sample's time).
     calm_at: Option<f64>,
+    /// Each sole's last sample, and when the soles last jolted (see `JOLT_WEIGHT`).
+    soles: [Option<SoleSample>; 2],
+    jolt_at: Option<f64>,
+    /// At the last calm sample: a jolt within JOLT_WINDOW before it.
+    ground_first: bool,
     /// The last push and the last tipping reported, and the latest of either.
     pub last_push: Option<Push>,
     pub last_tipping: Option<Push>,
@@ -135,6 +169,29 @@ impl PushMonitor {
         self.last_lean = Some(push);
     }
 
+    /// One accepted sole sample (`forces` per sensor [N], `weight` the robot's [N]): a jolt
+    /// from the ground is noted.
+    pub fn sole_sample(&mut self, side: Side, at: f64, forces: &[f64], weight: f64) {
+        let total: f64 = forces.iter().sum();
+        let mut shares = [0.0; MAX_SENSORS];
+        if total > 1e-9 {
+            for (s, f) in shares.iter_mut().zip(forces) {
+                *s = f / total;
+            }
+        }
+        let now = SoleSample { total, shares };
+        if let Some(before) = self.soles[side.index()] {
+            // The shares only where the sole carries something both times.
+            let loaded = total.min(before.total) > JOLT_WEIGHT * weight;
+            let shifted = loaded
+                && (now.shares.iter().zip(before.shares)).any(|(a, b)| (a - b).abs() > JOLT_SHARE);
+            if (total - before.total).abs() > JOLT_WEIGHT * weight || shifted {
+                self.jolt_at = Some(at);
+            }
+        }
+        self.soles[side.index()] = Some(now);
+    }
+
     /// The tick's check: `trunk`, the IMU's latest sample if live: a push newly recognised.
     pub fn check(&mut self, p: &PushParams, trunk: Option<&TrunkSample>) -> Option<Push> {
         let Some(s) = trunk.filter(|_| p.enabled) else {
@@ -145,6 +202,7 @@ impl PushMonitor {
         let rate = lean_rate.coords.norm();
         if rate < 0.25 * p.lean_rate {
             self.calm_at = Some(s.at);
+            self.ground_first = self.jolt_at.is_some_and(|j| s.at - j <= JOLT_WINDOW);
         }
         if rate < 0.5 * p.lean_rate {
             self.reported = false;
@@ -155,12 +213,13 @@ impl PushMonitor {
         self.reported = true;
         let rise = self.calm_at.map_or(f64::INFINITY, |c| s.at - c);
         Some(Push {
-            cause: if rise <= p.rise_time {
+            cause: if rise <= p.rise_time && !self.ground_first {
                 PushCause::Push
             } else {
                 PushCause::Tipping
             },
             rise,
+            ground_first: self.ground_first,
             ..Push::of(s)
         })
     }
@@ -182,6 +241,39 @@ mod tests {
 
     fn sample(yaw: f64, angle: f64, rate: f64) -> TrunkSample {
         sample_at(0.0, yaw, angle, rate)
+    }
+
+    #[test]
+    fn a_sudden_rise_just_after_the_soles_jolted_is_tipping() {
+        let p = Params::built_in().push;
+        let w = 20.0;
+        for (jolt, cause) in [
+            (None, PushCause::Push),
+            // The left sole's load jumping by 4 N (20 % of the weight) 50 ms before.
+            (Some([6.0, 6.0, 6.0]), PushCause::Tipping),
+            // Its load the same but moved from the heel to the toes.
+            (Some([5.0, 5.0, 0.0]), PushCause::Tipping),
+            // A jump as small as a push's own (1 N).
+            (Some([3.5, 3.5, 3.0]), PushCause::Push),
+        ] {
+            let mut m = PushMonitor::default();
+            m.sole_sample(Side::Left, 0.9, &[3.0, 3.0, 4.0], w);
+            m.sole_sample(Side::Right, 0.9, &[3.0, 3.0, 4.0], w);
+            if let Some(f) = jolt {
+                m.sole_sample(Side::Left, 0.95, &f, w);
+            }
+            assert_eq!(m.check(&p, Some(&sample_at(1.0, 0.0, 0.0, 0.05))), None);
+            let r = m.check(&p, Some(&sample_at(1.02, 0.0, 0.01, 2.0))).unwrap();
+            assert_eq!(r.cause, cause, "{jolt:?}");
+            assert_eq!(r.ground_first, cause == PushCause::Tipping, "{jolt:?}");
+        }
+        // A jolt more than 0.1 s before the lean began: a push.
+        let mut m = PushMonitor::default();
+        m.sole_sample(Side::Left, 0.7, &[3.0, 3.0, 4.0], w);
+        m.sole_sample(Side::Left, 0.75, &[6.0, 6.0, 6.0], w);
+        m.check(&p, Some(&sample_at(1.0, 0.0, 0.0, 0.05)));
+        let r = m.check(&p, Some(&sample_at(1.02, 0.0, 0.01, 2.0))).unwrap();
+        assert_eq!(r.cause, PushCause::Push);
     }
 
     #[test]
