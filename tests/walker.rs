@@ -1356,6 +1356,47 @@ fn a_push_the_stance_sole_can_take_is_reported_and_walked_through() {
 }
 
 #[test]
+fn a_lean_just_after_the_stance_sole_jolted_is_tipping_not_a_push() {
+    // In the middle of a swing the pelvis tips forward at 1.2 / s within a tick, from calm;
+    // without anything before it that is a push; 20 ms after the stance sole's load jumped by
+    // a third of the robot's weight (the ground moved it first) it is tipping.
+    let (model, mut p) = setup();
+    walking(&mut p, 4);
+    for jolt in [false, true] {
+        let mut w = Walker::new(model.clone(), p.clone(), 0.0).expect("walker");
+        let sim = Sim::flat();
+        let mut t = walk_to_second_swing(&mut w, &sim);
+        let Support::Single(stance) = w.status().support else {
+            panic!("not in single support");
+        };
+        let mut seen = Vec::new();
+        for k in 0..10 {
+            t += DT;
+            sim.feed(&mut w, t);
+            if jolt && k == 0 {
+                w.accept_pressure(stance, t, &[12.0, 12.0, 3.0])
+                    .expect("valid forces");
+            }
+            let rate = if k >= 4 { 1.2 } else { 0.0 };
+            w.accept_imu(t, pitched(0.0), [0.0, rate, 0.0])
+                .expect("imu");
+            w.tick(t);
+            seen.extend(w.events().iter().filter_map(|e| match e {
+                Event::PushRecognised(r) => Some(*r),
+                _ => None,
+            }));
+        }
+        let [r] = seen[..] else {
+            panic!("jolt {jolt}: {seen:?}");
+        };
+        assert_eq!(r.ground_first, jolt, "{r}");
+        assert_eq!(r.is_push(), !jolt, "{r}");
+        assert_eq!(w.counters().pushes_recognised, u64::from(!jolt));
+        assert_eq!(w.counters().tippings_recognised, u64::from(jolt));
+    }
+}
+
+#[test]
 fn without_an_imu_or_with_push_off_no_push_is_recognised() {
     let (model, mut p) = setup();
     walking(&mut p, 3);

@@ -106,9 +106,9 @@ pub struct RuntimeConfig {
     /// Most samples taken from one input per tick.
     pub max_samples_per_tick: usize,
     /// On sim time, how long (wall time) a tick may wait for the foot pressure stamped at the
-    /// tick's time, once pressure is arriving (and on the first tick for the first sample): a simulator that publishes the sensors of an
-    /// instant before advancing `/clock` to it then gets a deterministic lockstep even when
-    /// DDS delivers the clock first.
+    /// tick's time, once pressure is arriving (the first tick also for the first samples): a
+    /// simulator that publishes the sensors of an instant before advancing `/clock` to it then
+    /// gets a deterministic lockstep even when DDS delivers the clock first.
     pub sim_input_wait: Duration,
     /// The sole forces come as WrenchStamped on `foot_wrench/left|right` (else FootPressure on
     /// `foot_pressure/left|right`).

@@ -778,6 +778,51 @@ def test_sim_time_waits_for_clock_then_one_window_per_period(ros, walker):
     assert [ns(m.header.stamp) for m in wins[n:]] == [sent[-1] // period * period]
 
 
+def test_sim_time_first_tick_waits_for_the_soles_first_samples(ros, walker):
+    """use_sim_time: a simulator publishes /clock and, 10 ms of wall time later, the foot
+    pressure of that same instant (DDS may deliver them in either order). The first tick waits
+    for the soles' first samples (at most 50 ms of wall time, once), so the first state already
+    has live sensors instead of running that tick open loop."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from pta_walker_msgs.msg import WalkState
+    from rosgraph_msgs.msg import Clock
+    walker("-p", "use_sim_time:=true", "-p", "control.window_points:=5")
+    states = ros.collect(WalkState, f"{FQN}/state", DEEP)
+    diags = ros.collect(DiagnosticArray, "/diagnostics", DEEP)
+    clock = ros.node.create_publisher(Clock, "/clock", CLOCK_QOS)
+    soles = Soles(ros)
+    soles.wait_matched()
+    ros.wait_for_matched(states.subscription)
+    ros.wait_for_matched(clock)
+    ros.wait_for(lambda: any(s.message == "waiting for /clock"
+                             for d in diags for s in d.status), 5.0,
+                 what="'waiting for /clock' in /diagnostics")
+    ros.spin_for(0.5)       # the node's readers match ours too
+    t0 = 1_000 * 10**9
+    stamp = divmod(t0, 10**9)
+    half = soles.total(Soles.WEIGHT / 2)
+    m = Clock()
+    m.clock.sec, m.clock.nanosec = stamp
+    # /clock is best effort: repeated until the node ticks; the pressure is sent once, after
+    # the first /clock (a later /clock would find it there and prove nothing)
+    deadline = time.monotonic() + 5.0
+    sent_pressure = False
+    while not states:
+        assert time.monotonic() < deadline, "no state after /clock = 1000 s"
+        clock.publish(m)
+        if not sent_pressure:
+            time.sleep(0.01)
+            for pub, frame in ((soles.left, "l_sole"), (soles.right, "r_sole")):
+                msg = foot_msg(half, frame)
+                msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
+                pub.publish(msg)
+            sent_pressure = True
+        ros.spin_for(0.02)
+    first = states[0]
+    assert ns(first.header.stamp) == t0
+    assert first.sensors_live, "the first tick ran without the soles' first samples"
+
+
 # ==============================================================================================
 # sensors: touchdown, stale data, bad messages
 # ==============================================================================================

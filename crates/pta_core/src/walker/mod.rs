@@ -93,7 +93,6 @@ pub struct Walker {
     trunk: Trunk,
     fall: FallMonitor,
     push: PushMonitor,
-    /// The last push recognised.
     /// Why the walk was halted, until a zero command re-arms it.
     halted: Option<FallCause>,
 }

@@ -253,7 +253,7 @@ mod tests {
             (Some([6.0, 6.0, 6.0]), PushCause::Tipping),
             // Its load the same but moved from the heel to the toes.
             (Some([5.0, 5.0, 0.0]), PushCause::Tipping),
-            // A jump as small as a push's own (1 N).
+            // A shift as small as a push's own (no sensor by more than 1 N, shares by 0.1).
             (Some([3.5, 3.5, 3.0]), PushCause::Push),
         ] {
             let mut m = PushMonitor::default();

@@ -3,6 +3,7 @@
 //! recognition read it; the walk itself does not need it.
 
 use crate::frames::{Odom, Vector2};
+use nalgebra::{Quaternion, UnitQuaternion};
 
 /// Why an IMU sample was refused.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -124,8 +125,8 @@ impl TrunkSample {
 pub struct GyroBias {
     /// The estimate [rad/s, base link axes].
     bias: [f64; 3],
-    /// The interval's start: arrival time and unit orientation.
-    start: Option<(f64, [f64; 4])>,
+    /// The interval's start: arrival time and orientation.
+    start: Option<(f64, UnitQuaternion<f64>)>,
     /// The gyro readings since then: their sum and count.
     sum: [f64; 3],
     count: u32,
@@ -148,8 +149,9 @@ impl GyroBias {
         self.bias
     }
 
-    /// One accepted sample: unit orientation `q`, raw gyro `w`, arrived at `at`.
+    /// One accepted sample: orientation `q` = (x, y, z, w), raw gyro `w`, arrived at `at`.
     fn update(&mut self, at: f64, q: [f64; 4], w: [f64; 3]) {
+        let q = UnitQuaternion::new_normalize(Quaternion::new(q[3], q[0], q[1], q[2]));
         let Some((t0, q0)) = self.start else {
             self.restart(at, q);
             return;
@@ -166,48 +168,22 @@ impl GyroBias {
         if dt < Self::BASELINE {
             return;
         }
-        let turned = rotation_vector(mul(conj(q0), q));
+        // The rotation between the two orientations, in the body frame: axis times angle.
+        let turned = (q0.inverse() * q).scaled_axis();
         let a = (dt / Self::TIME).min(1.0);
         let n = f64::from(self.count);
-        for ((b, s), r) in self.bias.iter_mut().zip(self.sum).zip(turned) {
+        for ((b, s), r) in self.bias.iter_mut().zip(self.sum).zip(turned.iter()) {
             let e = s / n - r / dt;
             *b = (*b + a * (e - *b)).clamp(-Self::MAX, Self::MAX);
         }
         self.restart(at, q);
     }
 
-    fn restart(&mut self, at: f64, q: [f64; 4]) {
+    fn restart(&mut self, at: f64, q: UnitQuaternion<f64>) {
         self.start = Some((at, q));
         self.sum = [0.0; 3];
         self.count = 0;
     }
-}
-
-/// Quaternion product a b, (x, y, z, w).
-fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
-    let [ax, ay, az, aw] = a;
-    let [bx, by, bz, bw] = b;
-    [
-        aw * bx + ax * bw + ay * bz - az * by,
-        aw * by - ax * bz + ay * bw + az * bx,
-        aw * bz + ax * by - ay * bx + az * bw,
-        aw * bw - ax * bx - ay * by - az * bz,
-    ]
-}
-
-fn conj(q: [f64; 4]) -> [f64; 4] {
-    [-q[0], -q[1], -q[2], q[3]]
-}
-
-/// The rotation vector (axis times angle, the shorter way round) of the unit quaternion `q`.
-fn rotation_vector(q: [f64; 4]) -> [f64; 3] {
-    let q = if q[3] < 0.0 { q.map(|v| -v) } else { q };
-    let v = q[0].hypot(q[1]).hypot(q[2]);
-    if v < 1e-12 {
-        return [2.0 * q[0], 2.0 * q[1], 2.0 * q[2]];
-    }
-    let k = 2.0 * v.atan2(q[3]) / v;
-    [k * q[0], k * q[1], k * q[2]]
 }
 
 /// The trunk as the IMU last showed it, its rates corrected by the gyro's estimated bias.
@@ -228,8 +204,7 @@ impl Trunk {
                 self.accepted += 1;
                 if self.last.is_none_or(|l| l.at <= at) {
                     self.last = Some(s);
-                    let n = q.iter().map(|v| v * v).sum::<f64>().sqrt();
-                    self.gyro_bias.update(at, q.map(|v| v / n), w);
+                    self.gyro_bias.update(at, q, w);
                 }
                 Ok(())
             }
@@ -341,6 +316,17 @@ mod tests {
         assert!(t.live(1.2, 0.1).is_none());
     }
 
+    fn mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
+        let [ax, ay, az, aw] = a;
+        let [bx, by, bz, bw] = b;
+        [
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+            aw * bw - ax * bx - ay * by - az * bz,
+        ]
+    }
+
     /// A small deterministic noise in [-1, 1].
     fn noise(i: u64, k: u64) -> f64 {
         let x = i
@@ -410,8 +396,11 @@ mod tests {
         let rate = |time: f64| {
             // The body rate of attitude(): finite difference, body frame.
             let h = 1e-6;
-            let r = rotation_vector(mul(conj(attitude(time)), attitude(time + h)));
-            r.map(|v| v / h)
+            let u = |q: [f64; 4]| {
+                UnitQuaternion::new_normalize(Quaternion::new(q[3], q[0], q[1], q[2]))
+            };
+            let r = (u(attitude(time)).inverse() * u(attitude(time + h))).scaled_axis() / h;
+            [r.x, r.y, r.z]
         };
         for i in 0..1200u64 {
             let time = i as f64 * dt;
@@ -438,15 +427,5 @@ mod tests {
                 truth.lean_rate
             );
         }
-    }
-
-    #[test]
-    fn the_rotation_vector_is_the_axis_times_the_angle() {
-        let r = rotation_vector(q_axis([0.6, 0.0, 0.8], 0.5));
-        assert!((r[0] - 0.3).abs() < 1e-12 && r[1].abs() < 1e-12 && (r[2] - 0.4).abs() < 1e-12);
-        // The same rotation written with -q.
-        let r = rotation_vector(q_axis([0.6, 0.0, 0.8], 0.5).map(|v| -v));
-        assert!((r[0] - 0.3).abs() < 1e-12);
-        assert_eq!(rotation_vector([0.0, 0.0, 0.0, 1.0]), [0.0; 3]);
     }
 }
