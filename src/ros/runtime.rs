@@ -106,10 +106,15 @@ pub struct RuntimeConfig {
     /// Most samples taken from one input per tick.
     pub max_samples_per_tick: usize,
     /// On sim time, how long (wall time) a tick may wait for the foot pressure stamped at the
-    /// tick's time, once pressure is arriving (the first tick also for the first samples): a
-    /// simulator that publishes the sensors of an instant before advancing `/clock` to it then
-    /// gets a deterministic lockstep even when DDS delivers the clock first.
+    /// tick's time, once pressure is arriving: a simulator that publishes the sensors of an
+    /// instant before advancing `/clock` to it then gets a deterministic lockstep even when DDS
+    /// delivers the clock first.
     pub sim_input_wait: Duration,
+    /// On sim time, how long the first tick waits for the soles' first samples (once). Longer
+    /// than `sim_input_wait`: while DDS is still matching the simulator's writers the first
+    /// sample can be lost, and a simulator re-publishing the instant (ours after 0.2 s) needs
+    /// that long to get it through.
+    pub sim_first_input_wait: Duration,
     /// The sole forces come as WrenchStamped on `foot_wrench/left|right` (else FootPressure on
     /// `foot_pressure/left|right`).
     pub wrench_input: bool,
@@ -129,6 +134,7 @@ impl Default for RuntimeConfig {
             hardware_id: String::new(),
             max_samples_per_tick: 100,
             sim_input_wait: Duration::from_millis(50),
+            sim_first_input_wait: Duration::from_millis(500),
             wrench_input: false,
             odometry: true,
             markers: true,
@@ -804,7 +810,12 @@ impl Runtime {
                 || behind_j(&i.joint_states)
                 || behind_i(&i.imu)
         };
-        let deadline = Instant::now() + self.cfg.sim_input_wait;
+        let wait = if unseen(&self.inputs) {
+            self.cfg.sim_first_input_wait.max(self.cfg.sim_input_wait)
+        } else {
+            self.cfg.sim_input_wait
+        };
+        let deadline = Instant::now() + wait;
         while waiting(&self.inputs) && Instant::now() < deadline {
             std::thread::sleep(Duration::from_micros(100));
             self.take_inputs(now, Duration::ZERO, false, true);

@@ -307,6 +307,13 @@ def main(argv=None) -> int:
         rep_row = row(seed, rep, p.returncode, wall, err)
         print(f"  seed {seed}: {rep_row['ending']}" + (f" ({err})" if err else "")
               + f", {wall:.0f} s", flush=True)
+        if rep_row["ending"] == "node_failed":
+            # What run_scenario said (the node's log is in it): kept, and shown.
+            log = out / f"{label}-s{seed}.stderr.txt"
+            log.write_text(p.stderr)
+            tail = "\n".join(p.stderr.strip().splitlines()[-40:])
+            print(f"run_batch: seed {seed} failed (exit {p.returncode}); {log}:\n{tail}",
+                  file=sys.stderr, flush=True)
         return rep_row, cmd
 
     w0 = time.monotonic()

@@ -75,7 +75,7 @@ def test_batch_runner_table_summary_and_determinism(tmp_path):
     for s in sets:
         cmd += ["--set", s]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "success (crossed)" in proc.stdout and "peak trunk tilt" in proc.stdout
     summ = json.loads((tmp_path / "summary.json").read_text())
     assert [r["seed"] for r in summ["rows"]] == [3, 4]
@@ -88,6 +88,25 @@ def test_batch_runner_table_summary_and_determinism(tmp_path):
     def strip(r):
         return {k: v for k, v in r.items() if k not in rosnode.NONDETERMINISTIC_KEYS}
     assert strip(again) == strip(a)
+
+
+def test_batch_runner_shows_why_a_node_failed(tmp_path):
+    """A node that dies at start-up: the seed's ending is node_failed, the batch exits 3, and
+    its stderr carries the node's own last words (kept beside the report too), so that a failed
+    run in CI can be read from the log alone."""
+    fake = tmp_path / "dying_node"
+    fake.write_text("#!/bin/sh\necho 'fake node: cannot start (a test)' >&2\nexit 4\n")
+    fake.chmod(0o755)
+    out = tmp_path / "out"
+    proc = subprocess.run([str(RUN_BATCH), "flat", "--seeds", "1", "--out", str(out),
+                           "--binary", str(fake)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 3, proc.stdout + proc.stderr
+    assert "seed 1: node_failed" in proc.stdout
+    assert "fake node: cannot start (a test)" in proc.stderr
+    assert "node exited with code 4" in proc.stderr
+    assert "fake node: cannot start" in (out / "flat-s1.stderr.txt").read_text()
+    summ = json.loads((out / "summary.json").read_text())
+    assert summ["summary"]["endings"]["node_failed"] == 1
 
 
 def test_batch_runner_rejects_bad_input(tmp_path):

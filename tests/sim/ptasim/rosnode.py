@@ -119,6 +119,7 @@ class Options:
     discovery_timeout_s: float = 30.0
     state_discovery_s: float = 2.0          # extra wait for the node's ~/state publisher
     answer_timeout_s: float = 10.0
+    first_answer_timeout_s: float = 30.0    # the first tick: DDS may still be matching
     state_timeout_s: float = 2.0
     republish_s: float = 0.2
     stand_after_s: float = 1.0
@@ -251,7 +252,8 @@ class LockstepRun:
         self.base_frame = urdf_info.load(opts.urdf).root_link()
         self.odom_log: dict[int, tuple] = {}      # stamp ns -> (position, quaternion xyzw)
         self.true_log: dict[int, tuple] = {}
-        self.wall = {"setup_s": 0.0, "discovery_s": 0.0, "lockstep_s": 0.0, "waiting_for_node_s": 0.0}
+        self.wall = {"setup_s": 0.0, "discovery_s": 0.0, "lockstep_s": 0.0, "waiting_for_node_s": 0.0,
+                     "first_answer_s": None}
 
     # -- ROS entities -------------------------------------------------------------------------
     def _ros_up(self, domain_id: int):
@@ -450,7 +452,8 @@ class LockstepRun:
         fps, js, clock = self._make_sensor_msgs(t_ns)
         self._publish(fps, js, clock)
         w0 = time.monotonic()
-        deadline = w0 + self.opts.answer_timeout_s
+        timeout = self.opts.first_answer_timeout_s if k == self.k0 else self.opts.answer_timeout_s
+        deadline = w0 + timeout
         next_republish = w0 + self.opts.republish_s
         want_state = self.want_state
         state_deadline = None
@@ -468,9 +471,9 @@ class LockstepRun:
             self._check_alive(f"at t={t_ns * 1e-9:.3f} s (waiting for its answer)")
             if now >= deadline:
                 raise RunError(f"node did not answer at t={t_ns * 1e-9:.3f} s: no joint_trajectory "
-                               f"stamped {t_ns * 1e-9:.3f} within {self.opts.answer_timeout_s} s "
-                               f"of wall time (/clock re-published {self.republished} times)",
-                               EXIT_NODE)
+                               f"stamped {t_ns * 1e-9:.3f} within {timeout} s "
+                               f"of wall time (/clock re-published {self.republished} times)\n"
+                               + self.proc.describe_output(lines=25), EXIT_NODE)
             if now >= next_republish:
                 self._publish(fps, js, clock, with_state=False)
                 self.republished += 1
@@ -478,6 +481,8 @@ class LockstepRun:
             self.executor.spin_once(timeout_sec=max(0.0, min(0.05, next_republish - now,
                                                              deadline - now)))
         self.wall["waiting_for_node_s"] += time.monotonic() - w0
+        if k == self.k0:
+            self.wall["first_answer_s"] = time.monotonic() - w0
         msg = self.windows.pop(t_ns)
         self.windows.clear()
         st = self.states.pop(t_ns, None)
