@@ -765,29 +765,10 @@ impl Runtime {
         {
             return;
         }
-        let behind = |l: &Latest<FootPressure>| {
-            l.msg
-                .as_ref()
-                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
-        };
-        let behind_w = |l: &Latest<WrenchStamped>| {
-            l.msg
-                .as_ref()
-                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
-        };
-        // joint_states too, once they arrive: the odometry of a tick then always uses the
-        // joints measured at that tick (a deterministic lockstep), never the tick before's.
-        let behind_j = |l: &Latest<JointState>| {
-            l.msg
-                .as_ref()
-                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
-        };
-        // And the IMU's, once it arrives: the fall prediction reads it.
-        let behind_i = |l: &Latest<Imu>| {
-            l.msg
-                .as_ref()
-                .is_some_and(|m| m.header.stamp.to_nanos() < now.to_nanos())
-        };
+        // The soles', and joint_states and the IMU's too once they arrive: the odometry of a
+        // tick then always uses the joints measured at that tick (a deterministic lockstep),
+        // never the tick before's, and the fall prediction the IMU's.
+        let behind = |l: Option<&Header>| l.is_some_and(|h| h.stamp.to_nanos() < now.to_nanos());
         // The first tick on sim time also waits for the soles' first samples: a simulator
         // that publishes them just before its first `/clock` would otherwise see that tick
         // run open loop whenever DDS delivers the clock first (once, bounded by the wait).
@@ -803,12 +784,12 @@ impl Runtime {
         };
         let waiting = |i: &Inputs| {
             unseen(i)
-                || behind(&i.foot_left)
-                || behind(&i.foot_right)
-                || behind_w(&i.wrench_left)
-                || behind_w(&i.wrench_right)
-                || behind_j(&i.joint_states)
-                || behind_i(&i.imu)
+                || behind(i.foot_left.msg.as_ref().map(|m| &m.header))
+                || behind(i.foot_right.msg.as_ref().map(|m| &m.header))
+                || behind(i.wrench_left.msg.as_ref().map(|m| &m.header))
+                || behind(i.wrench_right.msg.as_ref().map(|m| &m.header))
+                || behind(i.joint_states.msg.as_ref().map(|m| &m.header))
+                || behind(i.imu.msg.as_ref().map(|m| &m.header))
         };
         let wait = if unseen(&self.inputs) {
             self.cfg.sim_first_input_wait.max(self.cfg.sim_input_wait)
