@@ -779,10 +779,12 @@ def test_sim_time_waits_for_clock_then_one_window_per_period(ros, walker):
 
 
 def test_sim_time_first_tick_waits_for_the_soles_first_samples(ros, walker):
-    """use_sim_time: a simulator publishes /clock and, 10 ms of wall time later, the foot
-    pressure of that same instant (DDS may deliver them in either order). The first tick waits
-    for the soles' first samples (at most 50 ms of wall time, once), so the first state already
-    has live sensors instead of running that tick open loop."""
+    """use_sim_time: a simulator publishes /clock and, 0.2 s of wall time later, the foot
+    pressure of that same instant (DDS may deliver them in either order, or lose a new
+    publisher's first samples until the simulator re-publishes them, ours after 0.2 s). The
+    first tick waits for the soles' first samples (at most 0.5 s of wall time, once; every later
+    tick at most 50 ms), so the first state already has live sensors instead of running that
+    tick open loop."""
     from diagnostic_msgs.msg import DiagnosticArray
     from pta_walker_msgs.msg import WalkState
     from rosgraph_msgs.msg import Clock
@@ -811,7 +813,7 @@ def test_sim_time_first_tick_waits_for_the_soles_first_samples(ros, walker):
         assert time.monotonic() < deadline, "no state after /clock = 1000 s"
         clock.publish(m)
         if not sent_pressure:
-            time.sleep(0.01)
+            time.sleep(0.2)
             for pub, frame in ((soles.left, "l_sole"), (soles.right, "r_sole")):
                 msg = foot_msg(half, frame)
                 msg.header.stamp.sec, msg.header.stamp.nanosec = stamp
