@@ -17,6 +17,14 @@ fn braking_speed(distance: f64, acceleration: f64, span: f64, dt: f64) -> f64 {
     acceleration * ((b * b + 2.0 * distance / acceleration).sqrt() - b)
 }
 
+/// The shortest distance to a position limit from which [`braking_speed`] allows at least
+/// `velocity` (`v^2 / 2a + v (span + dt / 2)`), with a relative margin for rounding: from
+/// further away the braking bound cannot bind and need not be computed.
+fn braking_irrelevant_beyond(velocity: f64, acceleration: f64, span: f64, dt: f64) -> f64 {
+    let d = velocity * velocity / (2.0 * acceleration) + velocity * (span + 0.5 * dt);
+    d * (1.0 + 1e-9) + 1e-12
+}
+
 /// Where the limited stream was: a point's time, positions and the velocity of the move into
 /// it (finite difference from the point before).
 pub(super) type Anchor = (f64, [f64; DRIVEN_JOINTS], [f64; DRIVEN_JOINTS]);
@@ -52,9 +60,18 @@ pub(super) fn limit_rates(
                 let q = sp.joints.q[i];
                 let wanted = (q - q0[i]) / span;
                 let dv = max_acceleration * span;
-                // Never faster than what can still stop at a position limit.
-                let up = braking_speed(info.upper - q0[i], max_acceleration, span, dt);
-                let down = braking_speed(q0[i] - info.lower, max_acceleration, span, dt);
+                // Never faster than what can still stop at a position limit (far from the
+                // limit that bound is above the velocity limit: the same result, uncomputed).
+                let far = braking_irrelevant_beyond(info.velocity, max_acceleration, span, dt);
+                let bound = |distance: f64| {
+                    if distance >= far {
+                        f64::INFINITY
+                    } else {
+                        braking_speed(distance, max_acceleration, span, dt)
+                    }
+                };
+                let up = bound(info.upper - q0[i]);
+                let down = bound(q0[i] - info.lower);
                 let lo = (v0[i] - dv).max(-info.velocity).max(-down);
                 let hi = (v0[i] + dv).min(info.velocity).min(up);
                 if wanted >= lo && wanted <= hi {
@@ -170,6 +187,33 @@ mod tests {
             t0 = sp.time;
             q0 = sp.joints.q;
         }
+    }
+
+    /// Where the braking bound is skipped, it would not have bound: at and beyond the
+    /// threshold distance the braking speed is at least the velocity limit, and just inside
+    /// it below (so the threshold is not far more conservative than it must be).
+    #[test]
+    fn the_braking_bound_is_skipped_only_where_it_cannot_bind() {
+        let mut checked = 0;
+        for velocity in [0.5, 2.0, 6.5, 10.0] {
+            for acceleration in [1.0, 50.0, 200.0, 5000.0] {
+                for (span, dt) in [
+                    (0.005, 0.005),
+                    (0.001, 0.001),
+                    (0.0371, 0.005),
+                    (1e-6, 0.001),
+                ] {
+                    let far = braking_irrelevant_beyond(velocity, acceleration, span, dt);
+                    for k in 0..200 {
+                        let d = far * (1.0 + k as f64 * 0.01);
+                        assert!(braking_speed(d, acceleration, span, dt) >= velocity);
+                        checked += 1;
+                    }
+                    assert!(braking_speed(far * 0.999, acceleration, span, dt) < velocity);
+                }
+            }
+        }
+        assert_eq!(checked, 4 * 4 * 4 * 200);
     }
 
     #[test]
