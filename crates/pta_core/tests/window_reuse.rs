@@ -235,3 +235,52 @@ fn reuse_survives_command_and_parameter_changes_and_clock_jumps() {
     c.changes = vec![(2000, Change::Param("servo.stiffness", Value::Double(3.0)))];
     assert!(compare(&c) > 1000);
 }
+
+/// The point the servos are sent to next is computed exactly with the feedback offset, not
+/// through the Jacobian that carries it to the window's reused points: a window's first point
+/// is, bit for bit, what the next tick's own setpoint is (the exact IK of the plan's hip plus
+/// the offset, which is C1 across its re-plans: the same position). Without servo stiffness
+/// (no sag), on noisy soles (the offset moving all the time), over ticks whose plan at that
+/// instant did not change.
+#[test]
+fn the_first_window_point_is_the_exact_ik_of_the_offset_hip() {
+    let c = case(Stream::Noise, 200.0, 0.0);
+    let p = params(&c);
+    let model = Arc::new(testing::bundled_model(&p).expect("model"));
+    let mut w = Walker::new(model, p.clone(), 0.0).expect("walker");
+    w.walk_steps(
+        StepCommand {
+            length: p.gait.step_length,
+            lateral: 0.0,
+        },
+        100,
+    );
+    let dt = 1.0 / c.rate;
+    let mut rng = Lcg(c.seed);
+    let mut last: Option<(pta_core::Setpoint, u64)> = None;
+    let (mut compared, mut largest_offset) = (0, 0.0f64);
+    for tick in 0..(c.seconds * c.rate) as u64 {
+        let t = tick as f64 * dt;
+        let s = w.status().clone();
+        for side in Side::BOTH {
+            let f = forces(&s, c.stream, side, tick, &mut rng);
+            w.accept_pressure(side, t, &f).expect("finite forces");
+        }
+        let s = w.tick(t).clone();
+        let revision = w.timeline().at_revision(t).2;
+        if let Some((first, rev)) = last.take() {
+            if first.time.to_bits() == t.to_bits() && rev == revision {
+                assert_eq!(bits(&first.joints.q), bits(&s.joints.q), "tick {tick}");
+                assert_eq!(bits(&first.joints.qd), bits(&s.joints.qd), "tick {tick}");
+                largest_offset = largest_offset.max(s.feedback_offset.coords.norm());
+                compared += 1;
+            }
+        }
+        let next = w.window()[0].clone();
+        let next_rev = w.timeline().at_revision(next.time).2;
+        last = Some((next, next_rev));
+    }
+    assert!(compared > 1000, "compared {compared}");
+    // The offset moved the hip by several millimetres: there was something to carry.
+    assert!(largest_offset > 0.005, "largest offset {largest_offset}");
+}

@@ -5,8 +5,8 @@ use super::kinematics::{check_limits, LimitError};
 use super::leg::LegIkError;
 use super::model::RobotModel;
 use crate::config::GaitParams;
-use crate::frames::Motion;
 use crate::frames::Side;
+use crate::frames::{Motion, Odom, Point3, Vector};
 
 /// Number of driven joints: two legs of five.
 pub const DRIVEN_JOINTS: usize = 10;
@@ -137,6 +137,29 @@ impl RobotModel {
                 out.qd[ji] = j.qd[k];
                 out.qdd[ji] = j.qdd[k];
             }
+        }
+        Ok(out)
+    }
+
+    /// How the joints of [`RobotModel::solve_legs_unchecked`] change as the base moves in
+    /// odom x and in y with the soles held: `[d q / d x, d q / d y]` (per metre), the legs'
+    /// analytic Jacobian at that pose.
+    pub fn base_shift_jacobian(
+        &self,
+        base: &Point3<Odom>,
+        soles: &[Point3<Odom>; 2],
+    ) -> Result<[[f64; DRIVEN_JOINTS]; 2], BodyError> {
+        let soles = soles.map(Motion::at_rest);
+        let mut out = [[0.0; DRIVEN_JOINTS]; 2];
+        for (axis, rates) in out.iter_mut().enumerate() {
+            let mut v = Vector::<Odom>::default();
+            v.coords[axis] = 1.0;
+            let moving = Motion {
+                p: *base,
+                v,
+                a: Vector::default(),
+            };
+            *rates = self.solve_legs_unchecked(&moving, &soles)?.qd;
         }
         Ok(out)
     }

@@ -110,9 +110,9 @@ impl HipFeedback {
         }
     }
 
-    /// True when `self` offsets the hip as `other` does, at every time.
-    pub fn same_offset(&self, other: &HipFeedback) -> bool {
-        self.offset == other.offset
+    /// The offset in x and y at `t`: position, velocity, acceleration.
+    pub fn samples(&self, t: f64) -> [Sample; 2] {
+        self.offset.map(|axis| axis.eval(t))
     }
 
     /// The offset at `t`.

@@ -1,6 +1,8 @@
 //! The tick's outputs from the plan: the targets now and at the window points (the hip with
 //! the feedback offset), their joint setpoints through the closed-form IK inside the URDF's
-//! limits, the servo-sag compensation, the ZMPs and margins of the status.
+//! limits, the servo-sag compensation, the ZMPs and margins of the status. The next point (the
+//! one the servos are sent to) is solved exactly; the later ones reuse the plan's points and
+//! add the feedback offset through the legs' Jacobian ([`PlannedPoint`]).
 
 use super::contact::Contact;
 use super::events::Counters;
@@ -12,6 +14,7 @@ use super::timeline::Timeline;
 use crate::config::Params;
 use crate::frames::Motion;
 use crate::frames::{Point2, Side, Support};
+use crate::gait::hermite::Sample;
 use crate::gait::trajectory::{CartesianTargets, PhaseKind};
 use crate::robot::statics::Statics;
 use crate::robot::{BodyError, JointTargets, Kinematics, RobotModel, DRIVEN_JOINTS};
@@ -35,6 +38,12 @@ impl Sources<'_> {
         (c, s.phase.support, s.phase.kind)
     }
 
+    /// Cartesian targets at `t` as the plan gives them (no feedback offset).
+    fn plan_at(&self, t: f64) -> CartesianTargets {
+        let (s, local) = self.timeline.at(t);
+        s.phase.eval(local)
+    }
+
     /// The planned weight shares at `t`.
     fn load_at(&self, t: f64) -> [f64; 2] {
         let (s, local) = self.timeline.at(t);
@@ -52,11 +61,15 @@ enum Solved {
     Held(BodyError),
 }
 
-/// A window point as the plan gives it, before the servo sag and the rate limits: its joint
-/// setpoint and servo-sag offset, computed once and reused by the windows after while the
-/// plan at its time is unchanged (same phase revision, same feedback offset, same period and
-/// stiffness). What computing it counted is counted again at each reuse, so the stream and the
-/// counters are those of a full recomputation, bit for bit.
+/// A window point as the plan gives it, before the feedback offset, the servo sag and the
+/// rate limits: its joint setpoint and servo-sag offset, and how both change with the feedback
+/// hip offset (the legs' Jacobian; a finite difference of the statics), computed once and
+/// reused by the windows after while the plan at its time is unchanged (same phase revision,
+/// period and stiffness). Each window adds the feedback offset at the point's time through
+/// those derivatives: the offset is re-planned every tick in single support, and a point that
+/// had to be computed again for it would make every window a full recomputation. What
+/// computing it counted is counted again at each reuse, so the stream and the counters are
+/// those of a full recomputation, bit for bit.
 #[derive(Clone, Debug)]
 struct PlannedPoint {
     /// Grid index: the point is at `grid * dt`.
@@ -64,25 +77,46 @@ struct PlannedPoint {
     /// Revision of the timeline phase it was evaluated from.
     revision: u64,
     joints: JointTargets,
+    /// d joints / d (hip offset x, y) [rad/m]; zero for a point held from the one before.
+    jac: [[f64; DRIVEN_JOINTS]; 2],
     /// Servo-sag offset (unused without a stiffness).
     offset: [f64; DRIVEN_JOINTS],
+    /// d offset / d (hip offset x, y) [rad/m].
+    offset_jac: [[f64; DRIVEN_JOINTS]; 2],
     /// The fault when the IK had to be clamped.
     clamped: Option<BodyError>,
 }
+
+impl PlannedPoint {
+    /// The joints and the servo-sag offset with the hip offset by `o` (x, y).
+    fn shifted(&self, o: &[Sample; 2]) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
+        let (mut j, mut offset) = (self.joints, self.offset);
+        for ((col, ocol), s) in self.jac.iter().zip(&self.offset_jac).zip(o) {
+            for i in 0..DRIVEN_JOINTS {
+                j.q[i] += col[i] * s.p;
+                j.qd[i] += col[i] * s.v;
+                j.qdd[i] += col[i] * s.a;
+                offset[i] += ocol[i] * s.p;
+            }
+        }
+        (j, offset)
+    }
+}
+
+/// Hip shift of the finite difference that gives the servo sag's derivative [m]: about the
+/// feedback's bound, so that the linear term is the secant over the range it is used on.
+const SAG_STEP: f64 = 0.005;
 
 /// What every planned point of a window was computed with besides its phase.
 #[derive(Clone, Debug)]
 struct PlannedKey {
     dt: f64,
     stiffness: f64,
-    feedback: HipFeedback,
 }
 
 impl PlannedKey {
-    fn matches(&self, dt: f64, stiffness: f64, feedback: &HipFeedback) -> bool {
-        self.dt.to_bits() == dt.to_bits()
-            && self.stiffness.to_bits() == stiffness.to_bits()
-            && self.feedback.same_offset(feedback)
+    fn matches(&self, dt: f64, stiffness: f64) -> bool {
+        self.dt.to_bits() == dt.to_bits() && self.stiffness.to_bits() == stiffness.to_bits()
     }
 }
 
@@ -333,7 +367,7 @@ impl Setpoints {
             && self
                 .planned_key
                 .as_ref()
-                .is_some_and(|k| k.matches(dt, stiffness, src.feedback));
+                .is_some_and(|k| k.matches(dt, stiffness));
         if !valid {
             planned.clear();
         }
@@ -344,32 +378,20 @@ impl Setpoints {
         let grid = (t / dt).round();
         let (targets, joints) = now;
         if stiffness > 0.0 {
-            // A tick on the grid is the last window's first point: the same targets, and the
-            // same joints (a point held from the one before is never reused).
-            let on_grid = t.to_bits() == (grid * dt).to_bits();
-            let revision = src.timeline.at_revision(t).2;
-            let reused = on_grid
-                .then(|| find(&planned, grid, revision))
-                .flatten()
-                .map(|p| p.offset);
-            let offset = match reused {
-                Some(o) => {
-                    self.reused += 1;
-                    o
-                }
-                None => {
-                    let soles = [targets.feet[0].p.coords, targets.feet[1].p.coords];
-                    let (hip, q) = (targets.hip.p.coords, joints.q);
-                    let load = src.load_at(t);
-                    self.servo_offset(model, kin, hip, &q, &soles, load, stiffness)
-                }
-            };
-            offsets.push(offset);
+            // The servo sag now, for the first point's rate.
+            let soles = [targets.feet[0].p.coords, targets.feet[1].p.coords];
+            let (hip, q) = (targets.hip.p.coords, joints.q);
+            let load = src.load_at(t);
+            offsets.push(self.servo_offset(model, kin, hip, &q, &soles, load, stiffness));
         }
         let mut prev = *joints;
         // With a stiffness, one more point past the window, so that every point's rate comes
         // from the same central difference of the offsets, whichever window it is in.
         let last = if stiffness > 0.0 { n + 1 } else { n };
+        // The point the servos are sent to next, and with a stiffness the one after (whose
+        // sag gives that point's rate), are computed exactly with the feedback offset; the
+        // rest of the window adds it to points reused from the plan.
+        let exact = if stiffness > 0.0 { 2 } else { 1 };
         for k in 1..=last {
             let g = grid + k as f64;
             let tk = g * dt;
@@ -378,7 +400,11 @@ impl Setpoints {
                 stiffness,
                 planned: &planned,
             };
-            let (j, offset) = self.planned_point(g, tk, &cx, &prev, &mut next, kin, counters);
+            let (j, offset) = if k <= exact {
+                self.exact_point(tk, &cx, &prev, kin, counters)
+            } else {
+                self.planned_point(g, tk, &cx, &prev, &mut next, kin, counters)
+            };
             if stiffness > 0.0 {
                 offsets.push(offset);
             }
@@ -392,11 +418,7 @@ impl Setpoints {
         }
         self.planned_next = planned;
         self.planned = next;
-        self.planned_key = self.reuse.then(|| PlannedKey {
-            dt,
-            stiffness,
-            feedback: src.feedback.clone(),
-        });
+        self.planned_key = self.reuse.then_some(PlannedKey { dt, stiffness });
         if stiffness > 0.0 {
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
@@ -430,8 +452,9 @@ impl Setpoints {
     }
 
     /// The joint setpoint at the window point `g` of the grid (time `tk`; `prev` held where
-    /// the legs cannot reach) and its servo-sag offset: the last window's if it has the point
-    /// from the same plan, else computed and kept in `next` for the next window.
+    /// the legs cannot reach), feedback offset included, and its servo-sag offset: from the
+    /// last window's point if it has the point from the same plan, else computed and kept in
+    /// `next` for the next window.
     #[allow(clippy::too_many_arguments)]
     fn planned_point(
         &mut self,
@@ -443,8 +466,8 @@ impl Setpoints {
         kin: &mut Kinematics,
         counters: &mut Counters,
     ) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
-        let src = cx.src;
-        let revision = src.timeline.at_revision(tk).2;
+        let o = cx.src.feedback.samples(tk);
+        let revision = cx.src.timeline.at_revision(tk).2;
         if let Some(p) = find(cx.planned, g, revision) {
             if let Some(fault) = &p.clamped {
                 counters.clamped_setpoints += 1;
@@ -452,18 +475,10 @@ impl Setpoints {
             }
             next.push(p.clone());
             self.reused += 1;
-            return (p.joints, p.offset);
+            return p.shifted(&o);
         }
-        let model = src.model;
-        let (c, _, _) = src.targets_at(tk);
-        let (j, solved) = solve(model, &c.hip, &c.feet, prev);
-        let offset = if cx.stiffness > 0.0 {
-            let load = src.load_at(tk);
-            let soles = [c.feet[0].p.coords, c.feet[1].p.coords];
-            self.servo_offset(model, kin, c.hip.p.coords, &j.q, &soles, load, cx.stiffness)
-        } else {
-            [0.0; DRIVEN_JOINTS]
-        };
+        let (p, solved) = self.plan_point(g, tk, cx, prev, kin);
+        let out = p.shifted(&o);
         // A point held from the one before depends on more than the plan: never reused.
         let clamped = match &solved {
             Solved::Within => Some(None),
@@ -471,16 +486,88 @@ impl Setpoints {
             Solved::Clamped { held: true, .. } | Solved::Held(_) => None,
         };
         if let (Some(clamped), true) = (clamped, self.reuse) {
-            next.push(PlannedPoint {
-                grid: g,
-                revision,
-                joints: j,
-                offset,
-                clamped,
-            });
+            next.push(PlannedPoint { clamped, ..p });
         }
         self.count(counters, solved);
+        out
+    }
+
+    /// The window point at `tk` from the plan with the feedback offset through the IK, and
+    /// its servo-sag offset (`prev` held where the legs cannot reach); never kept for reuse.
+    fn exact_point(
+        &mut self,
+        tk: f64,
+        cx: &PointContext,
+        prev: &JointTargets,
+        kin: &mut Kinematics,
+        counters: &mut Counters,
+    ) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
+        let src = cx.src;
+        let model = src.model;
+        let (c, _, _) = src.targets_at(tk);
+        let j = self.joints_for(model, counters, &c.hip, &c.feet, prev);
+        let offset = if cx.stiffness > 0.0 {
+            let load = src.load_at(tk);
+            let soles = [c.feet[0].p.coords, c.feet[1].p.coords];
+            self.servo_offset(model, kin, c.hip.p.coords, &j.q, &soles, load, cx.stiffness)
+        } else {
+            [0.0; DRIVEN_JOINTS]
+        };
         (j, offset)
+    }
+
+    /// The plan's point at `tk` (grid index `g`) without the feedback offset, with the
+    /// derivatives that add it; `prev` (with its offset) held at rest where the legs cannot
+    /// reach, its derivatives zero.
+    fn plan_point(
+        &self,
+        g: f64,
+        tk: f64,
+        cx: &PointContext,
+        prev: &JointTargets,
+        kin: &mut Kinematics,
+    ) -> (PlannedPoint, Solved) {
+        let src = cx.src;
+        let model = src.model;
+        let revision = src.timeline.at_revision(tk).2;
+        let c = src.plan_at(tk);
+        let (j, solved) = solve(model, &c.hip, &c.feet, prev);
+        let soles = [c.feet[0].p, c.feet[1].p];
+        let held = matches!(solved, Solved::Clamped { held: true, .. } | Solved::Held(_));
+        let jac = if held {
+            [[0.0; DRIVEN_JOINTS]; 2]
+        } else {
+            model
+                .base_shift_jacobian(&c.hip.p, &soles)
+                .unwrap_or([[0.0; DRIVEN_JOINTS]; 2])
+        };
+        let mut offset = [0.0; DRIVEN_JOINTS];
+        let mut offset_jac = [[0.0; DRIVEN_JOINTS]; 2];
+        if cx.stiffness > 0.0 {
+            let load = src.load_at(tk);
+            let soles = soles.map(|p| p.coords);
+            let hip = c.hip.p.coords;
+            offset = self.servo_offset(model, kin, hip, &j.q, &soles, load, cx.stiffness);
+            for (axis, (col, ocol)) in jac.iter().zip(offset_jac.iter_mut()).enumerate() {
+                let mut h = hip;
+                h[axis] += SAG_STEP;
+                let q: [f64; DRIVEN_JOINTS] = std::array::from_fn(|i| j.q[i] + col[i] * SAG_STEP);
+                let shifted = self.servo_offset(model, kin, h, &q, &soles, load, cx.stiffness);
+                for i in 0..DRIVEN_JOINTS {
+                    ocol[i] = (shifted[i] - offset[i]) / SAG_STEP;
+                }
+            }
+        }
+        let p = PlannedPoint {
+            grid: g,
+            revision,
+            joints: j,
+            jac,
+            offset,
+            offset_jac,
+            clamped: None,
+        };
+        (p, solved)
     }
 
     /// Static joint torques over the servo stiffness, for a pose.
