@@ -110,6 +110,15 @@ impl HipFeedback {
         }
     }
 
+    /// True when the offset is zero at `t` and at every time after (both axes at rest at
+    /// zero, their segments run out): what the offset adds from then on is exactly nothing.
+    pub fn zero_from(&self, t: f64) -> bool {
+        self.offset.iter().all(|a| {
+            *a == OffsetAxis::zero()
+                || (a.target == 0.0 && t - a.t0 > a.seg.duration() && a.seg.end().p == 0.0)
+        })
+    }
+
     /// The offset in x and y at `t`: position, velocity, acceleration.
     pub fn samples(&self, t: f64) -> [Sample; 2] {
         self.offset.map(|axis| axis.eval(t))

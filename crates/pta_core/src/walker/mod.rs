@@ -36,6 +36,7 @@ pub(crate) mod mode;
 pub(crate) mod optimize;
 pub(crate) mod output;
 pub(crate) mod plan;
+mod planned;
 pub(crate) mod planning;
 pub(crate) mod push;
 pub(crate) mod rate_limit;

@@ -8,13 +8,13 @@ use super::contact::Contact;
 use super::events::Counters;
 use super::feedback::{HipFeedback, ZmpPair};
 use super::optimize::support_of;
+use super::planned::{find, PlannedKey, PlannedPoint, SAG_STEP};
 use super::rate_limit;
 use super::status::{Setpoint, Status};
 use super::timeline::Timeline;
 use crate::config::Params;
 use crate::frames::Motion;
 use crate::frames::{Point2, Side, Support};
-use crate::gait::hermite::Sample;
 use crate::gait::trajectory::{CartesianTargets, PhaseKind};
 use crate::robot::statics::Statics;
 use crate::robot::{BodyError, JointTargets, Kinematics, RobotModel, DRIVEN_JOINTS};
@@ -61,65 +61,6 @@ enum Solved {
     Held(BodyError),
 }
 
-/// A window point as the plan gives it, before the feedback offset, the servo sag and the
-/// rate limits: its joint setpoint and servo-sag offset, and how both change with the feedback
-/// hip offset (the legs' Jacobian; a finite difference of the statics), computed once and
-/// reused by the windows after while the plan at its time is unchanged (same phase revision,
-/// period and stiffness). Each window adds the feedback offset at the point's time through
-/// those derivatives: the offset is re-planned every tick in single support, and a point that
-/// had to be computed again for it would make every window a full recomputation. What
-/// computing it counted is counted again at each reuse, so the stream and the counters are
-/// those of a full recomputation, bit for bit.
-#[derive(Clone, Debug)]
-struct PlannedPoint {
-    /// Grid index: the point is at `grid * dt`.
-    grid: f64,
-    /// Revision of the timeline phase it was evaluated from.
-    revision: u64,
-    joints: JointTargets,
-    /// d joints / d (hip offset x, y) [rad/m]; zero for a point held from the one before.
-    jac: [[f64; DRIVEN_JOINTS]; 2],
-    /// Servo-sag offset (unused without a stiffness).
-    offset: [f64; DRIVEN_JOINTS],
-    /// d offset / d (hip offset x, y) [rad/m].
-    offset_jac: [[f64; DRIVEN_JOINTS]; 2],
-    /// The fault when the IK had to be clamped.
-    clamped: Option<BodyError>,
-}
-
-impl PlannedPoint {
-    /// The joints and the servo-sag offset with the hip offset by `o` (x, y).
-    fn shifted(&self, o: &[Sample; 2]) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
-        let (mut j, mut offset) = (self.joints, self.offset);
-        for ((col, ocol), s) in self.jac.iter().zip(&self.offset_jac).zip(o) {
-            for i in 0..DRIVEN_JOINTS {
-                j.q[i] += col[i] * s.p;
-                j.qd[i] += col[i] * s.v;
-                j.qdd[i] += col[i] * s.a;
-                offset[i] += ocol[i] * s.p;
-            }
-        }
-        (j, offset)
-    }
-}
-
-/// Hip shift of the finite difference that gives the servo sag's derivative [m]: about the
-/// feedback's bound, so that the linear term is the secant over the range it is used on.
-const SAG_STEP: f64 = 0.005;
-
-/// What every planned point of a window was computed with besides its phase.
-#[derive(Clone, Debug)]
-struct PlannedKey {
-    dt: f64,
-    stiffness: f64,
-}
-
-impl PlannedKey {
-    fn matches(&self, dt: f64, stiffness: f64) -> bool {
-        self.dt.to_bits() == dt.to_bits() && self.stiffness.to_bits() == stiffness.to_bits()
-    }
-}
-
 /// [`Setpoints::joints_for`] without the counting.
 fn solve(
     model: &RobotModel,
@@ -148,17 +89,26 @@ fn solve(
     }
 }
 
-/// The last window's planned point `g` if it was computed from the phase revision `revision`.
-fn find(planned: &[PlannedPoint], g: f64, revision: u64) -> Option<&PlannedPoint> {
-    let i = planned.binary_search_by(|p| p.grid.total_cmp(&g)).ok()?;
-    Some(&planned[i]).filter(|p| p.revision == revision)
-}
-
 /// What a window's points are computed from.
 struct PointContext<'a> {
     src: &'a Sources<'a>,
     stiffness: f64,
     planned: &'a [PlannedPoint],
+    /// Whether computed points get the derivatives that carry the feedback offset.
+    derivatives: bool,
+    /// The offset is zero from the window's start on: the points are the plan's.
+    offset_zero: bool,
+}
+
+impl PointContext<'_> {
+    /// `p` with the feedback offset at its time.
+    fn carry(&self, p: &PlannedPoint, tk: f64) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
+        if self.offset_zero {
+            (p.joints, p.offset)
+        } else {
+            p.shifted(&self.src.feedback.samples(tk))
+        }
+    }
 }
 
 /// The setpoints' state between ticks, and their buffers.
@@ -363,11 +313,14 @@ impl Setpoints {
         let mut offsets = std::mem::take(&mut self.servo_offsets);
         offsets.clear();
         let mut planned = std::mem::take(&mut self.planned);
-        let valid = self.reuse
-            && self
-                .planned_key
-                .as_ref()
-                .is_some_and(|k| k.matches(dt, stiffness));
+        // With no offset from now on, the points are the plan's as they are.
+        let offset_zero = src.feedback.zero_from(t);
+        let key = PlannedKey {
+            dt,
+            stiffness,
+            derivatives: src.params.feedback.enabled || !offset_zero,
+        };
+        let valid = self.reuse && self.planned_key.as_ref().is_some_and(|k| k.matches(&key));
         if !valid {
             planned.clear();
         }
@@ -391,7 +344,11 @@ impl Setpoints {
         // The point the servos are sent to next, and with a stiffness the one after (whose
         // sag gives that point's rate), are computed exactly with the feedback offset; the
         // rest of the window adds it to points reused from the plan.
-        let exact = if stiffness > 0.0 { 2 } else { 1 };
+        let exact = match (offset_zero, stiffness > 0.0) {
+            (true, _) => 0,
+            (false, true) => 2,
+            (false, false) => 1,
+        };
         for k in 1..=last {
             let g = grid + k as f64;
             let tk = g * dt;
@@ -399,6 +356,8 @@ impl Setpoints {
                 src,
                 stiffness,
                 planned: &planned,
+                derivatives: key.derivatives,
+                offset_zero,
             };
             let (j, offset) = if k <= exact {
                 self.exact_point(tk, &cx, &prev, kin, counters)
@@ -418,7 +377,7 @@ impl Setpoints {
         }
         self.planned_next = planned;
         self.planned = next;
-        self.planned_key = self.reuse.then_some(PlannedKey { dt, stiffness });
+        self.planned_key = self.reuse.then_some(key);
         if stiffness > 0.0 {
             // Positions get the servo sag added, velocities its rate of change; then the
             // limits, always.
@@ -466,7 +425,6 @@ impl Setpoints {
         kin: &mut Kinematics,
         counters: &mut Counters,
     ) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
-        let o = cx.src.feedback.samples(tk);
         let revision = cx.src.timeline.at_revision(tk).2;
         if let Some(p) = find(cx.planned, g, revision) {
             if let Some(fault) = &p.clamped {
@@ -475,10 +433,10 @@ impl Setpoints {
             }
             next.push(p.clone());
             self.reused += 1;
-            return p.shifted(&o);
+            return cx.carry(p, tk);
         }
         let (p, solved) = self.plan_point(g, tk, cx, prev, kin);
-        let out = p.shifted(&o);
+        let out = cx.carry(&p, tk);
         // A point held from the one before depends on more than the plan: never reused.
         let clamped = match &solved {
             Solved::Within => Some(None),
@@ -534,7 +492,7 @@ impl Setpoints {
         let (j, solved) = solve(model, &c.hip, &c.feet, prev);
         let soles = [c.feet[0].p, c.feet[1].p];
         let held = matches!(solved, Solved::Clamped { held: true, .. } | Solved::Held(_));
-        let jac = if held {
+        let jac = if held || !cx.derivatives {
             [[0.0; DRIVEN_JOINTS]; 2]
         } else {
             model
@@ -548,7 +506,9 @@ impl Setpoints {
             let soles = soles.map(|p| p.coords);
             let hip = c.hip.p.coords;
             offset = self.servo_offset(model, kin, hip, &j.q, &soles, load, cx.stiffness);
-            for (axis, (col, ocol)) in jac.iter().zip(offset_jac.iter_mut()).enumerate() {
+            let derivatives = if cx.derivatives { 2 } else { 0 };
+            let pairs = jac.iter().zip(offset_jac.iter_mut()).take(derivatives);
+            for (axis, (col, ocol)) in pairs.enumerate() {
                 let mut h = hip;
                 h[axis] += SAG_STEP;
                 let q: [f64; DRIVEN_JOINTS] = std::array::from_fn(|i| j.q[i] + col[i] * SAG_STEP);
