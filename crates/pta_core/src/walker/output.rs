@@ -8,7 +8,7 @@ use super::contact::Contact;
 use super::events::Counters;
 use super::feedback::{HipFeedback, ZmpPair};
 use super::optimize::support_of;
-use super::planned::{find, PlannedKey, PlannedPoint, SAG_STEP};
+use super::planned::{find, PlannedKey, PlannedPoint, SagKey, SAG_STEP};
 use super::rate_limit;
 use super::status::{Setpoint, Status};
 use super::timeline::Timeline;
@@ -132,6 +132,8 @@ pub struct Setpoints {
     planned: Vec<PlannedPoint>,
     planned_next: Vec<PlannedPoint>,
     planned_key: Option<PlannedKey>,
+    /// The last window's first point's servo sag, under the key of its inputs.
+    next_sag: Option<(SagKey, [f64; DRIVEN_JOINTS])>,
     /// Off: every window is computed from the plan anew (the reference the reuse is tested
     /// against).
     reuse: bool,
@@ -151,6 +153,7 @@ impl Setpoints {
             planned: Vec::with_capacity(window_points + 2),
             planned_next: Vec::with_capacity(window_points + 2),
             planned_key: None,
+            next_sag: None,
             reuse: true,
             reused: 0,
         }
@@ -331,11 +334,20 @@ impl Setpoints {
         let grid = (t / dt).round();
         let (targets, joints) = now;
         if stiffness > 0.0 {
-            // The servo sag now, for the first point's rate.
+            // The servo sag now, for the first point's rate: the last window's first point's
+            // where it was computed from the same inputs.
             let soles = [targets.feet[0].p.coords, targets.feet[1].p.coords];
             let (hip, q) = (targets.hip.p.coords, joints.q);
             let load = src.load_at(t);
-            offsets.push(self.servo_offset(model, kin, hip, &q, &soles, load, stiffness));
+            let key = SagKey::new(&hip, &q, &soles, load, stiffness);
+            let offset = match self.next_sag.take().filter(|_| self.reuse) {
+                Some((k, o)) if k == key => {
+                    self.reused += 1;
+                    o
+                }
+                _ => self.servo_offset(model, kin, hip, &q, &soles, load, stiffness),
+            };
+            offsets.push(offset);
         }
         let mut prev = *joints;
         // With a stiffness, one more point past the window, so that every point's rate comes
@@ -360,7 +372,7 @@ impl Setpoints {
                 offset_zero,
             };
             let (j, offset) = if k <= exact {
-                self.exact_point(tk, &cx, &prev, kin, counters)
+                self.exact_point(tk, &cx, &prev, kin, counters, k == 1)
             } else {
                 self.planned_point(g, tk, &cx, &prev, &mut next, kin, counters)
             };
@@ -451,7 +463,8 @@ impl Setpoints {
     }
 
     /// The window point at `tk` from the plan with the feedback offset through the IK, and
-    /// its servo-sag offset (`prev` held where the legs cannot reach); never kept for reuse.
+    /// its servo-sag offset (`prev` held where the legs cannot reach); never kept for reuse,
+    /// but with `remember` its sag is kept for the next tick's sag now.
     fn exact_point(
         &mut self,
         tk: f64,
@@ -459,6 +472,7 @@ impl Setpoints {
         prev: &JointTargets,
         kin: &mut Kinematics,
         counters: &mut Counters,
+        remember: bool,
     ) -> (JointTargets, [f64; DRIVEN_JOINTS]) {
         let src = cx.src;
         let model = src.model;
@@ -467,7 +481,13 @@ impl Setpoints {
         let offset = if cx.stiffness > 0.0 {
             let load = src.load_at(tk);
             let soles = [c.feet[0].p.coords, c.feet[1].p.coords];
-            self.servo_offset(model, kin, c.hip.p.coords, &j.q, &soles, load, cx.stiffness)
+            let hip = c.hip.p.coords;
+            let o = self.servo_offset(model, kin, hip, &j.q, &soles, load, cx.stiffness);
+            if remember && self.reuse {
+                let key = SagKey::new(&hip, &j.q, &soles, load, cx.stiffness);
+                self.next_sag = Some((key, o));
+            }
+            o
         } else {
             [0.0; DRIVEN_JOINTS]
         };

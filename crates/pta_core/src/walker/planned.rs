@@ -75,3 +75,32 @@ pub(super) fn find(planned: &[PlannedPoint], g: f64, revision: u64) -> Option<&P
     let i = planned.binary_search_by(|p| p.grid.total_cmp(&g)).ok()?;
     Some(&planned[i]).filter(|p| p.revision == revision)
 }
+
+/// The inputs of one servo-sag evaluation, bit for bit: the base, the joints, the soles, the
+/// load shares and the stiffness. The next point's sag, solved exactly in one window, is the
+/// sag "now" of the next tick when the inputs are the same (the feedback offset is re-planned
+/// C1, from its position then): kept under this key, it is reused only on an exact match.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct SagKey([u64; 3 + DRIVEN_JOINTS + 6 + 2 + 1]);
+
+impl SagKey {
+    pub(super) fn new(
+        hip: &nalgebra::Vector3<f64>,
+        q: &[f64; DRIVEN_JOINTS],
+        soles: &[nalgebra::Vector3<f64>; 2],
+        load: [f64; 2],
+        stiffness: f64,
+    ) -> SagKey {
+        let values = hip
+            .iter()
+            .chain(q)
+            .chain(soles.iter().flat_map(|s| s.iter()))
+            .chain(&load)
+            .chain(std::iter::once(&stiffness));
+        let mut key = [0; 3 + DRIVEN_JOINTS + 6 + 2 + 1];
+        for (k, v) in key.iter_mut().zip(values) {
+            *k = v.to_bits();
+        }
+        SagKey(key)
+    }
+}
