@@ -80,6 +80,9 @@ struct Case {
     /// learned landing bias (contact.landing_bias_gain) and the foothold check with its
     /// re-placements (contact.foothold_check).
     touchdown_aids: bool,
+    /// The servo-sag compensation on (`servo.stiffness` as bundled); off, stiff actuators
+    /// (stiffness 0: the window gets no servo sag, only the feedback offset on reused points).
+    sag_compensation: bool,
     /// The IMU: 0 none, 1 upright, 2 tipping over from `fall_at` s on (the walk halts wherever
     /// it is), 3 noise (any orientation, some refused).
     imu: u8,
@@ -94,7 +97,7 @@ fn case() -> impl Strategy<Value = Case> {
         prop_oneof![Just(0u32), 20u32..400],
         0.006f64..0.4,
         8.0f64..16.0,
-        any::<bool>(),
+        (any::<bool>(), any::<bool>()),
         (0u8..4, 0.5f64..12.0),
     )
         .prop_map(
@@ -105,7 +108,7 @@ fn case() -> impl Strategy<Value = Case> {
                 jump_every,
                 jump,
                 seconds,
-                touchdown_aids,
+                (touchdown_aids, sag_compensation),
                 (imu, fall_at),
             )| {
                 Case {
@@ -116,6 +119,7 @@ fn case() -> impl Strategy<Value = Case> {
                     jump,
                     seconds,
                     touchdown_aids,
+                    sag_compensation,
                     imu,
                     fall_at,
                 }
@@ -194,6 +198,9 @@ fn feed(w: &mut Walker, case: &Case, t: f64, tick: u64, rng: &mut Lcg) {
 fn check_stream(model: &RobotModel, case: &Case) -> Vec<String> {
     let mut p = testing::bundled_params().expect("params");
     p.command.walk_on_start = false;
+    if !case.sag_compensation {
+        p.servo.stiffness = 0.0;
+    }
     if case.touchdown_aids {
         p.gait.approach_height = 0.004;
         p.contact.landing_bias_gain = 0.5;
@@ -311,7 +318,14 @@ fn the_measured_streams_are_safe() {
         Stream::Flicker { period: 1 },
         Stream::Flicker { period: 7 },
     ] {
-        for (touchdown_aids, imu) in [(false, 0), (true, 0), (false, 2), (true, 2)] {
+        for (touchdown_aids, imu, sag_compensation) in [
+            (false, 0, true),
+            (true, 0, true),
+            (false, 2, true),
+            (true, 2, true),
+            (false, 0, false),
+            (true, 2, false),
+        ] {
             // imu 2: a fall predicted 6.3 s in, mid-step, halts the walk.
             let case = Case {
                 stream,
@@ -321,13 +335,14 @@ fn the_measured_streams_are_safe() {
                 jump: 0.0,
                 seconds: 16.0,
                 touchdown_aids,
+                sag_compensation,
                 imu,
                 fall_at: 6.3,
             };
             let bad = check_stream(&model, &case);
             assert!(
                 bad.is_empty(),
-                "{stream:?} (touchdown aids {touchdown_aids}, imu {imu}): {}",
+                "{stream:?} (touchdown aids {touchdown_aids}, imu {imu}, sag compensation {sag_compensation}): {}",
                 bad.join("; ")
             );
         }

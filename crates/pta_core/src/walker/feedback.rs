@@ -75,9 +75,12 @@ impl HipFeedback {
             match (self.previous_zmp.measured, self.previous_zmp.model) {
                 (Some(m), Some(p)) => {
                     let (m, p) = (m.xy(), p.xy());
-                    Some(std::array::from_fn(|i| {
-                        (-f.zmp_gain * (m[i] - p[i])).clamp(-bound, bound)
-                    }))
+                    // A ZMP that is not finite (forces at the float extremes overflow the
+                    // centre of pressure) says nothing: the offset keeps its course.
+                    let finite = m.iter().chain(&p).all(|v| v.is_finite());
+                    finite.then(|| {
+                        std::array::from_fn(|i| (-f.zmp_gain * (m[i] - p[i])).clamp(-bound, bound))
+                    })
                 }
                 _ => None,
             }
@@ -132,5 +135,38 @@ impl HipFeedback {
     /// Records this tick's ZMPs, for the next tick's update.
     pub fn remember(&mut self, zmp: ZmpPair) {
         self.previous_zmp = zmp;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A measured ZMP that is not finite (the centre of pressure of forces at the float
+    /// extremes overflows) leaves the offset on its course instead of making it NaN, which would
+    /// make every later window point unreachable.
+    #[test]
+    fn a_zmp_that_is_not_finite_leaves_the_offset_on_its_course() {
+        let p = crate::testing::bundled_params().expect("params");
+        let mut fb = HipFeedback::default();
+        let zmp = |x: f64| ZmpPair {
+            measured: Some(Point2::new(x, 0.0)),
+            model: Some(Point2::new(0.0, 0.0)),
+        };
+        fb.remember(zmp(0.01));
+        fb.update(0.0, &p.feedback, true, true);
+        let course = fb.clone();
+        for bad in [f64::NAN, f64::INFINITY] {
+            fb.remember(zmp(bad));
+            fb.update(0.1, &p.feedback, true, true);
+            for t in [0.1, 0.2, 1.0] {
+                assert_eq!(fb.samples(t), course.samples(t), "{bad} at {t}");
+                assert!(fb.offset(t).coords.iter().all(|v| v.is_finite()));
+            }
+        }
+        // A finite one moves it again.
+        fb.remember(zmp(-0.01));
+        fb.update(0.2, &p.feedback, true, true);
+        assert!(fb.offset(1.0).x() > 0.0);
     }
 }

@@ -390,16 +390,19 @@ impl Setpoints {
         self.planned_next = planned;
         self.planned = next;
         self.planned_key = self.reuse.then_some(key);
-        if stiffness > 0.0 {
+        if stiffness > 0.0 || !offset_zero {
             // Positions get the servo sag added, velocities its rate of change; then the
-            // limits, always.
+            // limits, always: neither the sag nor the feedback offset carried to reused points
+            // went through the IK's limit check.
             for k in 0..window.len() {
-                let (o, lo, hi) = (offsets[k + 1], offsets[k], offsets[k + 2]);
-                let span = 2.0 * dt;
                 let j = &mut window[k].joints;
-                for i in 0..DRIVEN_JOINTS {
-                    j.q[i] += o[i];
-                    j.qd[i] += (hi[i] - lo[i]) / span;
+                if stiffness > 0.0 {
+                    let (o, lo, hi) = (offsets[k + 1], offsets[k], offsets[k + 2]);
+                    let span = 2.0 * dt;
+                    for i in 0..DRIVEN_JOINTS {
+                        j.q[i] += o[i];
+                        j.qd[i] += (hi[i] - lo[i]) / span;
+                    }
                 }
                 if model.clamp_to_limits(j) > 0 {
                     counters.clamped_setpoints += 1;
@@ -538,6 +541,13 @@ impl Setpoints {
                 }
             }
         }
+        // Near the IK's singularity the derivatives blow up: such a point carries no offset.
+        let finite = |m: &[[f64; DRIVEN_JOINTS]; 2]| m.iter().flatten().all(|v| v.is_finite());
+        let (jac, offset_jac) = if finite(&jac) && finite(&offset_jac) {
+            (jac, offset_jac)
+        } else {
+            ([[0.0; DRIVEN_JOINTS]; 2], [[0.0; DRIVEN_JOINTS]; 2])
+        };
         let p = PlannedPoint {
             grid: g,
             revision,

@@ -53,7 +53,7 @@ impl PlannedPoint {
 pub(super) const SAG_STEP: f64 = 0.005;
 
 /// What every planned point of a window was computed with besides its phase.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug)]
 pub(super) struct PlannedKey {
     pub(super) dt: f64,
     pub(super) stiffness: f64,
