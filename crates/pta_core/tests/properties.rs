@@ -198,7 +198,7 @@ proptest! {
     /// (`RobotModel::base_shift_jacobian`): against the exact IK of the shifted hip, for
     /// offsets up to 1 cm in x and y (the default `feedback.max_hip_shift`), what is left is
     /// the second-order error: at most 0.015 rad on any joint and a quarter of the error of
-    /// leaving the offset out (measured over 3000 cases: 8.8 mrad and 13 %).
+    /// leaving the offset out (`PROPTEST_CASES=3000` passes too).
     #[test]
     fn the_base_shift_jacobian_carries_a_hip_offset_to_second_order(
         hx in -0.03f64..0.03, hy in -0.05f64..0.05, hz in 0.18f64..0.2,
